@@ -1,9 +1,14 @@
 # railsqueal pipeline: `snakemake --cores 2` builds what exists of the paper so far.
 # Thin by design: the config is validated by railsqueal.config (the same code as the CLI),
 # and every rule calls `railsqueal <stage>`. One rules file per stage in workflow/rules/.
+# `snakemake --report results/report.html` (after a run) collects every table and figure with
+# captions saying what each shows and the paper's counterpart (workflow/report/).
 
 
 configfile: "config/config.yaml"
+
+
+report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
@@ -13,6 +18,9 @@ include: "workflow/rules/wheelset.smk"
 include: "workflow/rules/track.smk"
 include: "workflow/rules/contact.smk"
 include: "workflow/rules/curving.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/analysis.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:
@@ -22,5 +30,17 @@ rule all:
         rules.wheelset_modes.output,
         rules.rail_modes.output,
         expand("results/curving/{sim}.h5", sim=config["run"]),
+        expand("results/simulate/{sim}.h5", sim=config["run"]),
         rules.tables.output,
         rules.contact_figures.output,
+        expand("results/spectra/{sim}.h5", sim=config["run"]),
+        expand("results/figures/simulations/{sim}", sim=config["run"]),
+        rules.squeal_tables.output,
+        rules.squeal_figures.output,
+        # the earlier stages' tables and figures in the report
+        report_figures("results/figures/geometry", "Contact geometry"),
+        report_figures("results/figures/wheelset", "Wheelset modes"),
+        report_figures("results/figures/track", "Rail modes"),
+        report_figures("results/figures/contact", "Tangential contact"),
+        report_tables(rules.tables.output, "Curving (Tables 2-4)"),
+        report_tables("results/tables/wheelset", "Wheelset modes"),

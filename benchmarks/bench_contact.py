@@ -12,6 +12,9 @@ inputs), a cold steady solve, a dense numpy reference of the same non-steady ste
 influence product h = B q' (dense restricted vs scipy.fft vs rocket-fft inside numba), and the
 growth of the cost with the rolling element size 0.5 / 0.25 / 0.125 mm.
 
+``nonsteady_step`` is the fast path since issue 15; its comparison with the original solver
+(``nonsteady_step_reference``) in the issue's three regimes is ``benchmarks/bench_nonsteady.py``.
+
 Run: ``.venv/bin/python benchmarks/bench_contact.py`` (writes nothing; paste into
 docs/benchmarks/contact.md).
 """

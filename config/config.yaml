@@ -68,6 +68,14 @@ discretisation:                # Section 5.1
   time_step_s: 5.0e-6
   duration_s: 1.0
 
+dynamics:                      # time-domain simulation (docs/theory/dynamics.md); defaults in the schema
+  contact_model: kalker        # Hertz + Kalker's exact non-steady theory (the paper)
+  tangential_tolerance: 1.0e-5
+  grid_margin: 1.5             # grid covers 1.5 x the quasi-static semi-axes (F3 up to 3.4 x)
+  checkpoint_interval_s: 0.05
+  modal_window_s: 0.05
+  patch_window_s: 0.005
+
 contact:                       # Section 5.1: 0.25 mm rolling x 1 mm lateral
   tangential_model: kalker
   grid_rolling_m: 2.5e-4
@@ -119,3 +127,7 @@ simulations:                   # Table 1
   - {id: VI,   radius_m: 120.0, speed_kmh: 39.13, friction: 0.32}
   - {id: VII,  radius_m: 500.0, speed_kmh: 79.86, friction: 0.20}
   - {id: VIII, radius_m: 500.0, speed_kmh: 79.86, friction: 0.60}
+  # Fig. 9: the non-rotating formulation (Omega = 0 in the rotating matrix terms of Eq. 2)
+  - {id: II-norot,  radius_m: 500.0, speed_kmh: 79.86, friction: 0.32, rotating_wheelset: false}
+  - {id: III-norot, radius_m: 120.0, speed_kmh: 39.13, friction: 0.40, rotating_wheelset: false}
+  - {id: IV-norot,  radius_m: 120.0, speed_kmh: 39.13, friction: 0.60, rotating_wheelset: false}

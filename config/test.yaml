@@ -67,6 +67,14 @@ discretisation:
   time_step_s: 1.0e-5
   duration_s: 0.01
 
+dynamics:
+  contact_model: kalker
+  tangential_tolerance: 1.0e-5
+  grid_margin: 1.5
+  checkpoint_interval_s: 0.004
+  modal_window_s: 0.002
+  patch_window_s: 0.001
+
 contact:
   tangential_model: kalker
   grid_rolling_m: 5.0e-4
@@ -112,5 +120,6 @@ vehicle:
 simulations:
   - {id: I,   radius_m: 500.0, speed_kmh: 79.86, friction: 0.40}
   - {id: III, radius_m: 120.0, speed_kmh: 39.13, friction: 0.40}
+  - {id: III-norot, radius_m: 120.0, speed_kmh: 39.13, friction: 0.40, rotating_wheelset: false}
 
-run: [I, III]
+run: [I, III, III-norot]

@@ -27,15 +27,26 @@ def _errors(cfg) -> list[str]:
 
 
 def test_paper_config_matches_table1():
-    """config.yaml holds the eight cases of the paper's Table 1 (the shipped CSV)."""
+    """config.yaml holds the eight cases of the paper's Table 1 (the shipped CSV), then the
+    non-rotating variants of II, III and IV (Fig. 9) with the same operating points."""
     cfg = config.load(PAPER_CONFIG)
     table = paper_table(1)
-    assert [s["id"] for s in cfg["simulations"]] == list(table["simulation"])
-    for sim, row in zip(cfg["simulations"], table.itertuples(), strict=True):
+    n = len(table)
+    assert [s["id"] for s in cfg["simulations"][:n]] == list(table["simulation"])
+    for sim, row in zip(cfg["simulations"][:n], table.itertuples(), strict=True):
         assert sim["radius_m"] == row.radius_m
         assert sim["speed_kmh"] == row.speed_kmh
         assert sim["friction"] == row.friction
-    assert cfg["run"] == list(table["simulation"])
+        assert sim["rotating_wheelset"] is True
+    by_id = {s["id"]: s for s in cfg["simulations"]}
+    variants = cfg["simulations"][n:]
+    assert [s["id"] for s in variants] == ["II-norot", "III-norot", "IV-norot"]
+    for sim in variants:
+        base = by_id[sim["id"].split("-")[0]]
+        assert sim["rotating_wheelset"] is False
+        assert {k: sim[k] for k in ("radius_m", "speed_kmh", "friction")} == \
+            {k: base[k] for k in ("radius_m", "speed_kmh", "friction")}
+    assert cfg["run"] == [s["id"] for s in cfg["simulations"]]
 
 
 def test_paper_discretisation_section_5_1():

@@ -4,8 +4,7 @@ and `snakemake --lint`."""
 
 from __future__ import annotations
 
-import os
-import shutil
+import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -14,38 +13,28 @@ import pytest
 
 from railsqueal import io
 
+# the shared helpers of tests/conftest.py (pytest's importlib mode: no package import)
+_spec = importlib.util.spec_from_file_location(
+    "railsqueal_tests_conftest", Path(__file__).with_name("conftest.py"))
+_conftest = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_conftest)
+copy_workflow, run_snakemake = _conftest.copy_workflow, _conftest.run_snakemake
+
 REPO_ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 
 
-def _copy_workflow(dest: Path) -> Path:
-    for name in ("Snakefile", "workflow", "config", "envs"):
-        src = REPO_ROOT / name
-        if src.is_dir():
-            shutil.copytree(src, dest / name)
-        elif src.exists():
-            shutil.copy2(src, dest / name)
-    return dest
-
-
 def _snakemake(cwd: Path, *args: str, timeout: float = 600) -> subprocess.CompletedProcess:
-    env = dict(os.environ, PATH=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}")
-    return subprocess.run(
-        [str(BIN / "snakemake"), "--cores", "2", *args],
-        cwd=cwd,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
+    return run_snakemake(cwd, *args, timeout=timeout)
+
+
+def _copy_workflow(dest: Path) -> Path:
+    return copy_workflow(dest)
 
 
 @pytest.fixture(scope="module")
-def workdir(tmp_path_factory) -> Path:
-    work = _copy_workflow(tmp_path_factory.mktemp("pipeline"))
-    proc = _snakemake(work, "--configfile", "config/test.yaml")
-    assert proc.returncode == 0, proc.stderr[-4000:]
-    return work
+def workdir(pipeline_workdir) -> Path:
+    return pipeline_workdir
 
 
 def test_pipeline_builds_the_geometry_artifact(workdir):
@@ -100,18 +89,28 @@ def test_rerun_triggers_follow_the_config_digest(workdir):
     proc = _snakemake(workdir, "--configfile", "config/test.yaml", "-n")
     assert proc.returncode == 0 and "Nothing to be done" in proc.stdout + proc.stderr
     text = (workdir / "config/test.yaml").read_text()
-    # the friction of simulation III: only its curving state and the tables rerun
+    # the friction of simulation III: only its curving state, its time history and what is
+    # made of them rerun (not III-norot, not I)
     sim3 = "{id: III, radius_m: 120.0, speed_kmh: 39.13, friction: 0.40}"
     assert sim3 in text
     other = workdir / "config/other_sim.yaml"
     other.write_text(text.replace(sim3, sim3.replace("0.40", "0.45")))
     proc = _snakemake(workdir, "--configfile", "config/other_sim.yaml", "-n")
-    assert _planned_rules(proc) == {"curving": 1, "tables": 1, "all": 1}, proc.stdout
+    per_sim = {"curving": 1, "simulate": 1, "spectrum": 1, "simulation_figures": 1}
+    after = {"tables": 1, "squeal_tables": 1, "squeal_figures": 1, "all": 1}
+    assert _planned_rules(proc) == {**per_sim, **after}, proc.stdout
     # a geometry value: geometry, the contact table and all after it rerun, not the rail
     changed = workdir / "config/other_gauge.yaml"
     changed.write_text(text.replace("gauge_m: 1.435", "gauge_m: 1.437"))
     proc = _snakemake(workdir, "--configfile", "config/other_gauge.yaml", "-n")
-    expected = {"geometry": 1, "curving_table": 1, "curving": 2, "tables": 1, "all": 1}
+    expected = {"geometry": 1, "curving_table": 1, **{k: 3 for k in per_sim}, **after}
+    assert _planned_rules(proc) == expected, proc.stdout
+    # a time-loop value: only the simulations and what follows them
+    changed = workdir / "config/other_dynamics.yaml"
+    changed.write_text(text.replace("tangential_tolerance: 1.0e-5", "tangential_tolerance: 2.0e-5"))
+    proc = _snakemake(workdir, "--configfile", "config/other_dynamics.yaml", "-n")
+    expected = {"simulate": 3, "spectrum": 3, "simulation_figures": 3,
+                "squeal_tables": 1, "squeal_figures": 1, "all": 1}
     assert _planned_rules(proc) == expected, proc.stdout
 
 
@@ -138,3 +137,47 @@ def test_snakemake_lint_is_clean(tmp_path):
     work = _copy_workflow(tmp_path)
     proc = _snakemake(work, "--lint")
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_pipeline_builds_the_squeal_results_and_the_report(workdir):
+    """Issue 12 on the short runs of the test config: a spectrum per simulation, Figs. 5-7 per
+    simulation, Tables 5-6 (the paper's values carried from the package data), Figs. 8-9 and
+    the overview, and `snakemake --report` with every table and figure."""
+    import matplotlib.image as mpimg
+    import pandas as pd
+
+    sims = ("I", "III", "III-norot")
+    for sim in sims:
+        spec = io.read_artifact(workdir / f"results/spectra/{sim}.h5", "railsqueal.spectrum/1")
+        simulation = workdir / f"results/simulate/{sim}.h5"
+        assert io.content_digest(simulation) in spec.attrs["input_digests"]
+        assert spec.attrs["simulation"] == sim
+        assert spec.units["inner/F2/amplitude"] == "kN"
+        assert (workdir / f"logs/spectrum/{sim}.log").exists()
+        assert (workdir / f"results/benchmarks/spectrum_{sim}.tsv").exists()
+        figs = workdir / f"results/figures/simulations/{sim}"
+        for name in ("fig5_lateral_force", "fig6_stick_slip", "fig7_spectrum"):
+            assert mpimg.imread(figs / f"{name}_{sim}.png").std() > 0.01
+            assert (figs / f"{name}_{sim}.pdf").read_bytes()[:4] == b"%PDF"
+    t5 = pd.read_csv(workdir / "results/tables/table5_squeal_peaks.csv")
+    assert set(sims) <= set(t5["simulation"])
+    assert len(t5) == 8 + 1  # the paper's eight (not run: "not simulated") and III-norot
+    paper_i = t5.set_index("simulation").loc["I"]
+    assert paper_i["paper_main_frequency_kHz"] == pytest.approx(1.6, abs=0.05)
+    assert t5.set_index("simulation").loc["VII", "agreement"] == "not simulated"
+    t6 = pd.read_csv(workdir / "results/tables/table6_modes.csv")
+    assert {"simulation", "squeal_frequency_hz", "label"} <= set(t6.columns)
+    for name in ("table5_squeal_peaks", "table6_modes"):
+        assert (workdir / f"results/tables/{name}.md").read_text().startswith(f"# {name}")
+        assert "<table" in (workdir / f"results/tables/{name}.html").read_text()
+    squeal = workdir / "results/figures/squeal"
+    assert (squeal / "squeal_overview.png").exists()
+    assert (squeal / "fig9_rotating_vs_nonrotating.png").exists()  # III vs III-norot
+
+    proc = _snakemake(workdir, "--configfile", "config/test.yaml", "--report",
+                      "results/report.html")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    report = (workdir / "results/report.html").read_text()
+    for name in ("fig7_spectrum_I.png", "table5_squeal_peaks.html", "table6_modes.csv",
+                 "squeal_overview.png", "table2_contact_creepage.csv", "kalker_steady.png"):
+        assert name in report, name

@@ -117,10 +117,48 @@ def _run_curving(cfg, args):
     return pipeline.run_curving(cfg, args.sim, output, args.table)
 
 
+def _run_simulate(cfg, args):
+    from railsqueal import pipeline
+
+    output = args.output or Path(f"results/simulate/{args.sim}.h5")
+    curving = args.curving or Path(f"results/curving/{args.sim}.h5")
+    return pipeline.run_simulate(cfg, args.sim, output, wheelset=args.wheelset, rail=args.rail,
+                                 curving=curving, resume=not args.no_resume)
+
+
 def _run_tables(cfg, args):
     from railsqueal import pipeline
 
     return pipeline.run_tables(cfg, args.curving_dir, args.output)
+
+
+def _run_spectrum(cfg, args):
+    from railsqueal import pipeline
+
+    output = args.output or Path(f"results/spectra/{args.sim}.h5")
+    simulation = args.simulation or Path(f"results/simulate/{args.sim}.h5")
+    return pipeline.run_spectrum(cfg, args.sim, simulation, output)
+
+
+def _run_simulation_figures(cfg, args):
+    from railsqueal import pipeline
+
+    simulation = args.simulation or Path(f"results/simulate/{args.sim}.h5")
+    spectrum = args.spectrum or Path(f"results/spectra/{args.sim}.h5")
+    output = args.output or Path(f"results/figures/simulations/{args.sim}")
+    return pipeline.run_simulation_figures(cfg, args.sim, simulation, spectrum, output)
+
+
+def _run_squeal_tables(cfg, args):
+    from railsqueal import pipeline
+
+    return pipeline.run_squeal_tables(cfg, args.spectra_dir, args.wheelset, args.output)
+
+
+def _run_squeal_figures(cfg, args):
+    from railsqueal import pipeline
+
+    return pipeline.run_squeal_figures(cfg, args.spectra_dir, args.wheelset, args.output)
 
 
 def _cmd_contact_figures(args) -> int:
@@ -228,11 +266,80 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--output", type=Path, default=None, help="default results/curving/<sim>.h5")
     p.set_defaults(func=_stage_command(_run_curving))
 
+    p = sub.add_parser("simulate", help="coupled time-domain simulation of one simulation id")
+    _add_config_args(p)
+    p.add_argument("--sim", required=True, help="simulation id (Table 1: I ... VIII, variants)")
+    p.add_argument("--wheelset", type=Path, default=Path("results/wheelset/modes.h5"),
+                   help="wheelset modes artifact")
+    p.add_argument("--rail", type=Path, default=Path("results/track/rail_modes.h5"),
+                   help="rail modes artifact")
+    p.add_argument("--curving", type=Path, default=None,
+                   help="curving state (default results/curving/<sim>.h5)")
+    p.add_argument("--output", type=Path, default=None, help="default results/simulate/<sim>.h5")
+    p.add_argument("--no-resume", action="store_true",
+                   help="start afresh even if a checkpoint of the same inputs exists")
+    p.set_defaults(func=_stage_command(_run_simulate))
+
     p = sub.add_parser("tables", help="the paper's Tables 2-4, ours beside the paper's")
     _add_config_args(p)
     p.add_argument("--curving-dir", default="results/curving", type=Path)
     p.add_argument("--output", default="results/tables", type=Path)
     p.set_defaults(func=_stage_command(_run_tables))
+
+    p = sub.add_parser(
+        "spectrum",
+        help="spectra, Welch PSDs and tonal peaks of one simulation's contact forces (§5.3)",
+    )
+    _add_config_args(p)
+    p.add_argument("--sim", required=True, help="simulation id (Table 1: I ... VIII, variants)")
+    p.add_argument("--simulation", type=Path, default=None,
+                   help="simulation artifact of `railsqueal simulate` "
+                   "(default results/simulate/<sim>.h5)")
+    p.add_argument("--output", type=Path, default=None, help="default results/spectra/<sim>.h5")
+    p.set_defaults(func=_stage_command(_run_spectrum))
+
+    p = sub.add_parser(
+        "simulation-figures",
+        help="Figs. 5-7 of one simulation: lateral force, stick/slip zoom, spectrum",
+    )
+    _add_config_args(p)
+    p.add_argument("--sim", required=True, help="simulation id (Table 1: I ... VIII, variants)")
+    p.add_argument("--simulation", type=Path, default=None,
+                   help="simulation artifact (default results/simulate/<sim>.h5)")
+    p.add_argument("--spectrum", type=Path, default=None,
+                   help="spectrum artifact of `railsqueal spectrum` "
+                   "(default results/spectra/<sim>.h5)")
+    p.add_argument("--output", type=Path, default=None,
+                   help="folder for the figures (default results/figures/simulations/<sim>)")
+    p.set_defaults(func=_stage_command(_run_simulation_figures))
+
+    p = sub.add_parser(
+        "squeal-tables",
+        help="the paper's Tables 5 (squeal peaks) and 6 (nearest wheelset modes), ours beside "
+        "the paper's",
+    )
+    _add_config_args(p)
+    p.add_argument("--spectra-dir", default="results/spectra", type=Path,
+                   help="folder of the spectrum artifacts <sim>.h5 of every simulation in `run`")
+    p.add_argument("--wheelset", default="results/wheelset/modes.h5", type=Path,
+                   help="wheelset modes artifact (mode labels and the rotating-frame split)")
+    p.add_argument("--output", default="results/tables", type=Path,
+                   help="folder for table5_squeal_peaks and table6_modes (.csv, .md)")
+    p.set_defaults(func=_stage_command(_run_squeal_tables))
+
+    p = sub.add_parser(
+        "squeal-figures",
+        help="Fig. 8 (modes at the main peaks), Fig. 9 (rotating vs non-rotating) and the "
+        "squeal overview across the simulations",
+    )
+    _add_config_args(p)
+    p.add_argument("--spectra-dir", default="results/spectra", type=Path,
+                   help="folder of the spectrum artifacts <sim>.h5 of every simulation in `run`")
+    p.add_argument("--wheelset", default="results/wheelset/modes.h5", type=Path,
+                   help="wheelset modes artifact (the mode shapes of Fig. 8)")
+    p.add_argument("--output", default="results/figures/squeal", type=Path,
+                   help="folder for the figures")
+    p.set_defaults(func=_stage_command(_run_squeal_figures))
 
     p = sub.add_parser(
         "contact-figures",
@@ -269,11 +376,13 @@ def main(argv: list[str] | None = None) -> int:
     # imported after the thread settings: OpenBLAS and numba read them when they load
     from railsqueal.config import ConfigError
     from railsqueal.curving.solver import CurvingError
+    from railsqueal.dynamics.simulate import SimulationError
     from railsqueal.io import ArtifactError
 
     try:
         return int(args.func(args) or 0)
-    except (ConfigError, ArtifactError, CurvingError, ValueError, FileNotFoundError) as exc:
+    except (ConfigError, ArtifactError, CurvingError, ValueError, FileNotFoundError,
+            SimulationError) as exc:
         if args.debug:
             raise
         print(f"railsqueal {args.command}: error: {exc}", file=sys.stderr)

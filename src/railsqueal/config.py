@@ -38,7 +38,18 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     # the elastic contact is solved at the vehicle's static wheel load (masses: vehicle section)
     "curving-table": ("geometry", "curving", "materials", "vehicle"),
     "curving": ("geometry", "materials", "curving", "vehicle"),
+    # the time-domain simulation reads the three artifacts and checks their digests, so its
+    # subset holds every section that determines them
+    "simulate": ("discretisation", "contact", "dynamics", "materials", "geometry", "vehicle",
+                 "wheelset", "track", "curving"),
     "tables": ("run",),
+    # post-processing (issue 12): they read the simulate/spectrum/wheelset-modes artifacts and
+    # check their schema and simulation id (not their digests: the analysis options alone
+    # determine what they compute from them; Snakemake reruns them when an input changes)
+    "spectrum": ("analysis",),
+    "simulation-figures": ("analysis",),
+    "squeal-tables": ("run", "analysis"),
+    "squeal-figures": ("run", "analysis"),
     "warmup": (),
     "contact-figures": (),
 }

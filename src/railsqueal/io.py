@@ -38,7 +38,7 @@ import numpy as np
 import railsqueal
 
 #: Attributes that legitimately differ between two runs of the same stage.
-VOLATILE_ATTRS = frozenset({"created_utc"})
+VOLATILE_ATTRS = frozenset({"created_utc", "run_cost"})
 #: Root attributes excluded from the content digest (they describe the run, not the data).
 _RUN_ATTRS = frozenset(
     {
@@ -50,6 +50,7 @@ _RUN_ATTRS = frozenset(
         "threads",
         "versions",
         "railsqueal_version",
+        "run_cost",
     }
 )
 STALE_TEMPORARY_SECONDS = 6 * 3600.0

@@ -10,6 +10,7 @@ the stages it affects (DESIGN.md §2).
 from __future__ import annotations
 
 import hashlib
+import json
 from collections.abc import Mapping
 from functools import cache
 from pathlib import Path
@@ -30,6 +31,10 @@ _CURVING_SOURCES = (
     "data/vehicle_*",
     "data/kalker_*",
 )
+_SPECTRUM_SOURCES = ("analysis/__init__.py", "analysis/spectrum.py", "analysis/peaks.py",
+                     "analysis/stage.py", "analysis/squeal_tables.py")
+_SQUEAL_TABLE_SOURCES = (*_SPECTRUM_SOURCES, "analysis/tables.py", "data/__init__.py",
+                         "data/paper_*", "wheelset/report.py", "wheelset/rotation.py")
 STAGE_SOURCES: dict[str, tuple[str, ...]] = {
     "geometry": (*_COMMON_SOURCES, *_GEOMETRY_SOURCES),
     "wheelset-modes": (
@@ -47,9 +52,21 @@ STAGE_SOURCES: dict[str, tuple[str, ...]] = {
     ),
     "curving-table": (*_COMMON_SOURCES, *_GEOMETRY_SOURCES, "curving/contact_table.py"),
     "curving": (*_COMMON_SOURCES, *_CURVING_SOURCES),
+    "simulate": (*_COMMON_SOURCES, "dynamics/*.py", "contact/*.py", "geometry/*.py",
+                 "track/moving_frame.py", "track/stage.py", "track/rail_modes.py",
+                 "track/section.py", "fem/waveguide.py", "wheelset/rotation.py",
+                 "curving/vehicle.py"),
     "tables": (*_COMMON_SOURCES, "analysis/*.py", "data/paper_*"),
+    # post-processing of the simulations (issue 12)
+    "spectrum": (*_COMMON_SOURCES, *_SPECTRUM_SOURCES),
+    "simulation-figures": (*_COMMON_SOURCES, *_SPECTRUM_SOURCES, "_plot.py",
+                           "analysis/sim_figures.py", "contact/types.py"),
+    "squeal-tables": (*_COMMON_SOURCES, *_SQUEAL_TABLE_SOURCES),
+    "squeal-figures": (*_COMMON_SOURCES, *_SQUEAL_TABLE_SOURCES, "_plot.py",
+                       "analysis/sim_figures.py", "wheelset/figures.py", "fem/gmsh_tools.py"),
     "contact-figures": ("__init__.py", "_env.py", "pipeline.py", "contact/*.py"),
-    "warmup": ("__init__.py", "_env.py", "warmup.py", "contact/*.py", "curving/creep.py"),
+    "warmup": ("__init__.py", "_env.py", "warmup.py", "contact/*.py", "curving/creep.py",
+               "dynamics/*.py"),
 }
 
 #: Artifact schema of each stage.
@@ -59,6 +76,8 @@ STAGE_SCHEMAS: dict[str, str] = {
     "rail-modes": "railsqueal.rail_modes/1",
     "curving-table": "railsqueal.curving_contact_table/1",
     "curving": "railsqueal.curving_state/1",
+    "simulate": "railsqueal.simulation/1",
+    "spectrum": "railsqueal.spectrum/1",
 }
 
 
@@ -208,6 +227,120 @@ def run_curving(
     )
 
 
+def _checked_input(path, stage: str, cfg: Mapping, sim_id: str | None = None):
+    """Read an input artifact and check that it was made with this configuration."""
+    art = io.read_artifact(path, STAGE_SCHEMAS[stage])
+    expected = rsconfig.digest(cfg, stage, sim_id)
+    if art.attrs.get("config_digest") != expected:
+        raise io.ArtifactError(
+            f"{path}: made for another {stage} configuration (config digest "
+            f"{str(art.attrs.get('config_digest'))[:12]}…, expected {expected[:12]}…); rerun "
+            f"`railsqueal {stage}`"
+        )
+    return art
+
+
+def checkpoint_path(output: str | Path) -> Path:
+    """Where ``simulate`` keeps its checkpoint for ``output`` (same folder, hidden name)."""
+    output = Path(output)
+    return output.parent / f".{output.name}.checkpoint.h5"
+
+
+def run_simulate(
+    cfg: Mapping, sim_id: str, output: str | Path, *, wheelset: str | Path, rail: str | Path,
+    curving: str | Path, log=None, resume: bool = True,
+) -> Path:
+    """Stage ``railsqueal simulate --sim S``: the coupled time integration (paper §4–5).
+
+    Resumes from ``.<output>.checkpoint.h5`` when it exists and belongs to the same inputs
+    and configuration; the checkpoint is removed once the artifact is written.
+    """
+    import sys
+
+    from railsqueal.curving.vehicle import vehicle_from_config
+    from railsqueal.dynamics import simulate as dsim
+    from railsqueal.dynamics.system import GRAVITY, assemble
+    from railsqueal.track.section import Outline60E1
+
+    log = log or sys.stderr
+    full = _with_simulations(cfg, sim_id)
+    sim = rsconfig.simulation(full, sim_id)
+    if full["contact"]["tangential_model"] != "kalker":
+        raise rsconfig.ConfigError([
+            f"contact.tangential_model: value {full['contact']['tangential_model']!r}; the "
+            "time-domain simulation implements 'kalker' (FASTSIM's transient form is not in "
+            "the time loop yet)"])
+    ws = _checked_input(wheelset, "wheelset-modes", full)
+    rl = _checked_input(rail, "rail-modes", full)
+    cv = _checked_input(curving, "curving", full, sim_id)
+    vehicle = vehicle_from_config(full.get("vehicle"))
+    options = {**full["contact"], **full["dynamics"],
+               "rotating": bool(sim.get("rotating_wheelset", True)),
+               "convective_creepage": bool(sim.get("convective_creepage", True)),
+               "vehicle_wheelset_mass_kg": vehicle.wheelset_mass}
+    system = assemble(ws.datasets, rl.datasets, cv.datasets, sim=sim, options=options,
+                      materials=full["materials"]["steel"], geometry=full["geometry"],
+                      rail_height=Outline60E1().height)
+    disc = full["discretisation"]
+    run = dsim.prepare(system, dt=float(disc["time_step_s"]), duration=float(disc["duration_s"]),
+                       options=options, axle_load=vehicle.axle_load(GRAVITY))
+    inputs = {"wheelset_modes": wheelset, "rail_modes": rail, "curving_state": curving}
+    run_key = rsconfig.digest(full, "simulate", sim_id) + "".join(
+        io.content_digest(p) for p in inputs.values()) + source_hash("simulate")
+    ckpt = checkpoint_path(output)
+    if resume and ckpt.exists():
+        try:
+            saved = io.read_artifact(ckpt, "railsqueal.simulation_checkpoint/1")
+            if saved.attrs.get("run_key") == run_key:
+                dsim.restore_state(run, saved.datasets)
+                print(f"simulate {sim_id}: resuming from {ckpt} at step {run.step}", file=log)
+            else:
+                print(f"simulate {sim_id}: ignoring {ckpt} (other inputs)", file=log)
+        except io.ArtifactError as exc:
+            print(f"simulate {sim_id}: ignoring unreadable checkpoint ({exc})", file=log)
+
+    def checkpoint(r):
+        arrays = dsim.state_arrays(r)
+        io.write_artifact(ckpt, "railsqueal.simulation_checkpoint/1",
+                          {k: io.Dataset(v, "1", "run state (checkpoint)")
+                           for k, v in arrays.items()},
+                          config_digest=rsconfig.digest(full, "simulate", sim_id),
+                          attrs={"run_key": run_key})
+
+    dsim.run(run, checkpoint=checkpoint, log=log)
+    structural = dsim.structural_cost_per_step(run)
+    steps = run.n_steps
+    rec = run.arrays["rec"]
+    cost = {
+        "cpu_s": run.cost["cpu_s"], "wall_s": run.cost["wall_s"],
+        "cpu_per_step_ms": 1e3 * run.cost["cpu_s"] / steps,
+        "structural_per_step_ms": 1e3 * structural,
+        "contact_per_step_ms": 1e3 * (run.cost["cpu_s"] / steps - structural),
+        "mean_sweeps_inner": float(rec[:, 0, -1].mean()),
+        "mean_sweeps_outer": float(rec[:, 1, -1].mean()),
+        "max_sweeps": float(rec[:, :, -1].max()),
+        "n_wheelset_modes": system.nw, "n_rail_modes": system.nr,
+        "grid_inner": [system.contacts[0].grid.n1, system.contacts[0].grid.n2],
+        "grid_outer": [system.contacts[1].grid.n1, system.contacts[1].grid.n2],
+        "omega_max_rad_s": run.options["omega_max"],
+    }
+    import json
+
+    attrs = {"simulation": sim_id, "time_step_s": run.dt, "speed_m_s": system.speed,
+             "angular_velocity_rad_s": system.spin, "friction": system.friction,
+             "radius_m": system.radius, "rotating_wheelset": int(system.rotating),
+             "convective_creepage": int(system.convective_creepage),
+             "contact_model": run.options["contact_model"],
+             "run_cost": json.dumps(cost, sort_keys=True)}
+    path = _write_stage("simulate", output, dsim.datasets(run), full, sim_id, inputs=inputs,
+                        attrs=attrs)
+    ckpt.unlink(missing_ok=True)
+    print(f"simulate {sim_id}: {steps} steps, CPU {cost['cpu_s']:.1f} s "
+          f"({cost['cpu_per_step_ms']:.3f} ms/step: contact {cost['contact_per_step_ms']:.3f}, "
+          f"structural {cost['structural_per_step_ms']:.3f})", file=log)
+    return path
+
+
 def run_tables(cfg: Mapping, curving_dir: str | Path, output_dir: str | Path) -> list[Path]:
     """Stage ``railsqueal tables``: the paper's Tables 2–4, ours beside the paper's."""
     from railsqueal.analysis import tables
@@ -217,6 +350,115 @@ def run_tables(cfg: Mapping, curving_dir: str | Path, output_dir: str | Path) ->
         art = io.read_artifact(Path(curving_dir) / f"{sim_id}.h5", STAGE_SCHEMAS["curving"])
         states[sim_id] = art.datasets
     return tables.write_tables(tables.curving_tables(states), Path(output_dir))
+
+
+#: Root attributes of a simulation artifact carried into its spectrum artifact: Tables 5–6 and
+#: the comparison figures read them there (the spectra are small, the simulations are not).
+SPECTRUM_SIMULATION_ATTRS = ("radius_m", "friction", "speed_m_s", "angular_velocity_rad_s",
+                             "rotating_wheelset", "convective_creepage", "time_step_s",
+                             "contact_model")
+
+
+def _read_for_simulation(path: str | Path, stage: str, sim_id: str) -> io.Artifact:
+    """An input artifact of ``stage`` (schema checked) that must belong to simulation ``sim_id``."""
+    art = io.read_artifact(path, STAGE_SCHEMAS[stage])
+    found = art.attrs.get("simulation")
+    if found != sim_id:
+        raise io.ArtifactError(
+            f"{path}: the {stage} artifact of simulation {found!r}, expected {sim_id!r}")
+    return art
+
+
+def run_spectrum(cfg: Mapping, sim_id: str, simulation_path: str | Path,
+                 output: str | Path) -> Path:
+    """Stage ``railsqueal spectrum --sim S``: spectra, Welch PSDs, tonal peaks and harmonic
+    relations of the contact forces of simulation S after its start-up transient (paper §5.3;
+    :func:`railsqueal.analysis.stage.run_spectrum`) -> ``results/spectra/{S}.h5``."""
+    from railsqueal.analysis import stage
+
+    full = _with_simulations(cfg, sim_id)
+    sim = _read_for_simulation(simulation_path, "simulate", sim_id)
+    raw = stage.run_spectrum(sim.datasets, sim.attrs, full["analysis"])
+    attrs = {"simulation": sim_id,
+             **{k: sim.attrs[k] for k in SPECTRUM_SIMULATION_ATTRS if k in sim.attrs}}
+    return _write_stage("spectrum", output, raw, full, sim_id,
+                        inputs={"simulation": simulation_path}, attrs=attrs)
+
+
+def _read_spectra(cfg: Mapping, spectra_dir: str | Path) -> tuple[dict, dict]:
+    """The spectrum datasets and root attributes of every simulation in ``run``."""
+    spectra, attrs = {}, {}
+    for sim_id in cfg["run"]:
+        art = _read_for_simulation(Path(spectra_dir) / f"{sim_id}.h5", "spectrum", sim_id)
+        spectra[sim_id] = art.datasets
+        attrs[sim_id] = art.attrs
+    return spectra, attrs
+
+
+def run_squeal_tables(cfg: Mapping, spectra_dir: str | Path, modes: str | Path,
+                      output_dir: str | Path) -> list[Path]:
+    """Stage ``railsqueal squeal-tables``: the paper's Tables 5 (squeal peaks) and 6 (wheelset
+    modes nearest to them), ours beside the paper's, CSV + Markdown."""
+    from railsqueal.analysis import stage
+
+    spectra, attrs = _read_spectra(cfg, spectra_dir)
+    ws = io.read_artifact(modes, STAGE_SCHEMAS["wheelset-modes"])
+    written = stage.write_squeal_tables(spectra, attrs, ws.datasets, Path(output_dir),
+                                        cfg["analysis"])
+    return written + [_table_html(p) for p in written if p.suffix == ".csv"]
+
+
+def _table_html(csv_path: Path) -> Path:
+    """``{name}.html`` beside ``{name}.csv``: caption and table as HTML, which the Snakemake
+    report shows inline (it offers CSV and Markdown only as downloads)."""
+    import html
+
+    import pandas as pd
+
+    from railsqueal.analysis.squeal_tables import CAPTIONS
+    from railsqueal.wheelset.report import _atomic_write
+
+    frame = pd.read_csv(csv_path, keep_default_na=False)
+    name = csv_path.stem
+    body = (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{name}</title>"
+            "<style>body{font-family:sans-serif;font-size:13px} table{border-collapse:collapse}"
+            " td,th{border:1px solid #bbb;padding:2px 6px;text-align:left}</style></head>"
+            f"<body><h3>{name}</h3><p>{html.escape(CAPTIONS.get(name, ''))}</p>"
+            f"{frame.to_html(index=False, border=0)}</body></html>\n")
+    return _atomic_write(csv_path.with_suffix(".html"), body)
+
+
+def run_simulation_figures(cfg: Mapping, sim_id: str, simulation_path: str | Path,
+                           spectrum_path: str | Path, output_dir: str | Path) -> list[Path]:
+    """Stage ``railsqueal simulation-figures --sim S``: Figs. 5 (lateral force over the run),
+    6 (stick/slip zoom and adhesion/slip maps) and 7 (spectrum with its peaks) of simulation S."""
+    from railsqueal.analysis import stage
+
+    full = _with_simulations(cfg, sim_id)
+    sim = _read_for_simulation(simulation_path, "simulate", sim_id)
+    spec = _read_for_simulation(spectrum_path, "spectrum", sim_id)
+    made_from = json.loads(spec.attrs.get("input_digests", "{}")).get("simulation")
+    if made_from != sim.attrs.get("content_digest"):
+        raise io.ArtifactError(
+            f"{spectrum_path}: made from another simulation artifact than {simulation_path}; "
+            f"rerun `railsqueal spectrum --sim {sim_id}`")
+    return stage.make_simulation_figures(sim_id, sim.datasets, spec.datasets, Path(output_dir),
+                                         full["analysis"])
+
+
+def run_squeal_figures(cfg: Mapping, spectra_dir: str | Path, modes: str | Path,
+                       output_dir: str | Path) -> list[Path]:
+    """Stage ``railsqueal squeal-figures``: Fig. 8 (mode shapes of the modes carrying the main
+    peaks), Fig. 9 (rotating against non-rotating spectra) and the squeal overview (Table 5 as
+    a picture)."""
+    from railsqueal.analysis import stage
+
+    spectra, attrs = _read_spectra(cfg, spectra_dir)
+    ws = io.read_artifact(modes, STAGE_SCHEMAS["wheelset-modes"])
+    out = Path(output_dir)
+    written = stage.make_comparison_figures(spectra, attrs, out, cfg["analysis"])
+    written += stage.make_mode_figures(spectra, attrs, ws.datasets, out, cfg["analysis"])
+    return written
 
 
 def run_warmup(output: str | Path) -> Path:

@@ -38,6 +38,13 @@ magnitude; sweeps go from the leading to the trailing edge. The transient/shift 
 minimisation of a strictly convex complementary energy over a product of discs, so the sweeps
 converge from any start; warm starts from the previous step make them cheap.
 
+The per-step non-steady solve :func:`nonsteady_step` is the *fast path* of the same iteration
+(same element solve, order and stopping test): products and scatters in a transposed layout that
+vectorises, an incremental shifted product, no update for changes below 0.3·tol·max|q|, partial
+sweeps over the elements still changing most, and a quadratic-in-time warm start
+(docs/theory/contact_kalker.md, "Fast non-steady step"). The original implementation stays
+callable as :func:`nonsteady_step_reference`, the reference of tests/contact/test_kalker_fast.py.
+
 Everything that runs per step is ``@numba.njit(cache=True)`` and works on preallocated arrays held
 by :class:`KalkerState` (a namedtuple of arrays, passable into user numba loops).
 """
@@ -56,6 +63,22 @@ from railsqueal.contact.types import ADHESION, OUTSIDE, SLIP, TangentialSolution
 
 #: over-relaxation factor of the non-steady / shift sweeps (benchmarks/bench_contact.py)
 SOR_OMEGA = 1.0
+#: fast path: element changes below FAST_SKIP·tol·max|q| are not applied
+FAST_SKIP = 0.3
+#: fast path warm start: order of the polynomial extrapolation in time (0, 1 or 2)
+FAST_EXTRAP = 2
+#: fast path partial sweeps: active threshold (× the last full sweep's largest change), stop
+#: level (× tol·max|q|) and the largest number of partial sweeps between two full sweeps
+FAST_ACT = 0.5
+FAST_PART_TOL = 0.5
+FAST_NPART = 3
+# indices into KalkerState.fastpar
+FP_SKIP, FP_ACT, FP_PART_TOL, FP_NPART, FP_EXTRAP, FP_OMEGA, FP_ADAPT = range(7)
+#: fast path: changes below FAST_ADAPT × the previous full sweep's largest change are not
+#: applied either (0: off)
+FAST_ADAPT = 0.0
+#: fast path: over-relaxation of the elements in adhesion (slip elements: ω = 1)
+FAST_OMEGA = 1.0
 #: steps between full recomputations of u = A q when the warm start reuses it
 _REFRESH = 64
 
@@ -87,6 +110,18 @@ KalkerState = namedtuple(
         "pjlo", "pjhi",  # previous
         "cilo", "cihi",  # int64 (n2,) contact rows [cilo, cihi) per column (steady solver)
         "out",  # float64[8]: F1, F2, Mz, slip fraction, n contact, iterations, last max|dq|
+        # --- fast non-steady path (appended; see nonsteady_step) ---
+        "KT0",  # (3, 2n2-1, 2n1-1) K0 transposed (x1 index contiguous)
+        "KTs",  # (3, 2n2-1, 2n1-1) Ks transposed
+        "tpar",  # float64[2]: shift of KTs (nan: not filled), spare
+        "tq1", "tq2",  # (n2, n1) traction, transposed work copy
+        "tu1", "tu2",  # (n2, n1) u = A q, transposed work copy
+        "th1", "th2",  # (n2, n1) h, transposed
+        "qppp1", "qppp2",  # (n1, n2) traction three steps back (warm-start extrapolation)
+        "act",  # int64 (n1*n2,): flat indices i*n2 + j of the active elements (partial sweeps)
+        "fastpar",  # float64[7]: tuning of the fast path, FP_* indices (defaults FAST_*)
+        "hq1", "hq2",  # (n1, n2) source traction of the h held in th1/th2
+        "hset",  # int64 (4 + 2 n1,): valid, ilo, ihi, steps since a full product, jlo, jhi of th
     ],
 )
 
@@ -102,6 +137,7 @@ def make_state(grid: ContactGrid, G: float, nu: float) -> KalkerState:
         raise ValueError(f"nu={nu!r}: expected Poisson's ratio in [0, 0.5]")
     n1, n2 = grid.n1, grid.n2
     z = lambda: np.zeros((n1, n2))  # noqa: E731
+    zt = lambda: np.zeros((n2, n1))  # noqa: E731
     st = KalkerState(
         fpar=np.array([grid.dx, grid.dy, G, nu, np.nan]),
         rows=np.zeros(6, dtype=np.int64),
@@ -114,8 +150,18 @@ def make_state(grid: ContactGrid, G: float, nu: float) -> KalkerState:
         pjlo=np.zeros(n1, dtype=np.int64), pjhi=np.zeros(n1, dtype=np.int64),
         cilo=np.zeros(n2, dtype=np.int64), cihi=np.zeros(n2, dtype=np.int64),
         out=np.zeros(8),
+        KT0=np.empty((3, 2 * n2 - 1, 2 * n1 - 1)),
+        KTs=np.empty((3, 2 * n2 - 1, 2 * n1 - 1)),
+        tpar=np.array([np.nan, 0.0]),
+        tq1=zt(), tq2=zt(), tu1=zt(), tu2=zt(), th1=zt(), th2=zt(),
+        qppp1=z(), qppp2=z(),
+        act=np.zeros(n1 * n2, dtype=np.int64),
+        fastpar=np.array([FAST_SKIP, FAST_ACT, FAST_PART_TOL, FAST_NPART, FAST_EXTRAP,
+                          FAST_OMEGA, FAST_ADAPT], dtype=np.float64),
+        hq1=z(), hq2=z(), hset=np.zeros(4 + 2 * n1, dtype=np.int64),
     )
     fill_tangential_kernel(n1, n2, grid.dx, grid.dy, G, nu, 0.0, st.K0)
+    _transpose_kernel(st.K0, st.KT0)
     return st
 
 
@@ -505,6 +551,8 @@ def _save_previous(st):
         st.pjhi[i] = st.jhi[i]
     st.rows[2] = st.rows[0]
     st.rows[3] = st.rows[1]
+    st.qppp1[:, :] = st.qpp1
+    st.qppp2[:, :] = st.qpp2
     st.qpp1[:, :] = st.qp1
     st.qpp2[:, :] = st.qp2
     st.qp1[:, :] = st.q1
@@ -526,8 +574,11 @@ def _finish(st, it, dmax, clipped, converged):
 
 
 @numba.njit(cache=True)
-def nonsteady_step(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
-    """One non-steady rolling step (numba-callable, allocation-free).
+def nonsteady_step_reference(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
+    """Reference implementation of :func:`nonsteady_step` (the validated Gauss–Seidel solver
+    with the dense restricted products in the row layout), kept for the tests and benchmarks.
+
+    One non-steady rolling step (numba-callable, allocation-free).
 
     The particles move by ``distance`` = V·dt (m, > 0) along −x1 since the previous call; the
     previous traction is in ``st.q1/q2`` on entry (zero for a fresh start). F3 (N), semi-axes a
@@ -551,6 +602,371 @@ def nonsteady_step(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
     it, dmax = _transient_core(st, xi1, xi2, phi, distance, tol, maxit, True)
     _totals(st, 1.0 / distance)
     return _finish(st, it, dmax, clipped, it < maxit)
+
+
+# ----------------------------------------------------------------------------------------------
+# fast non-steady path (default behind nonsteady_step)
+# ----------------------------------------------------------------------------------------------
+
+
+@numba.njit(cache=True)
+def _transpose_kernel(K, KT):
+    """KT[c, dj, di] = K[c, di, dj] (x1 index contiguous for the vectorised scatter)."""
+    for c in range(3):
+        for a in range(K.shape[1]):
+            for b in range(K.shape[2]):
+                KT[c, b, a] = K[c, a, b]
+
+
+@numba.njit(cache=True)
+def _col_ranges(ilo, ihi, jlo, jhi, cilo, cihi):
+    """Per-column row range [cilo, cihi) of the contact (convex); returns (jmin, jmax)."""
+    n2 = cilo.shape[0]
+    for j in range(n2):
+        cilo[j] = 0
+        cihi[j] = 0
+    jmin = n2
+    jmax = 0
+    for i in range(ilo, ihi):
+        for j in range(jlo[i], jhi[i]):
+            if cihi[j] == 0:
+                cilo[j] = i
+            cihi[j] = i + 1
+            if j < jmin:
+                jmin = j
+            if j + 1 > jmax:
+                jmax = j + 1
+    if jmax <= jmin:
+        jmin = 0
+        jmax = 0
+    return jmin, jmax
+
+
+@numba.njit(cache=True, fastmath=True, boundscheck=False)
+def _tscatter(KT, d1, d2, i0, j0, jmin, jmax, cilo, cihi, tu1, tu2):
+    """tu += K(· − (i0, j0)) d on the contact, transposed layout: the inner loop runs along
+    x1 (contiguous in both tu and KT, ~2a/dx long) and vectorises. The indices are unsigned
+    so that numba emits no negative-index wrap-around, which otherwise keeps LLVM from
+    vectorising (measured 6 → 1.1 ns per element pair)."""
+    n2 = tu1.shape[0]
+    n1 = tu1.shape[1]
+    uo = numba.uint64(n1 - 1 - i0)
+    for j in range(jmin, jmax):
+        uj = numba.uint64(j)
+        dj = numba.uint64(j - j0 + n2 - 1)
+        k11 = KT[0, dj]
+        k12 = KT[1, dj]
+        k22 = KT[2, dj]
+        v1 = tu1[uj]
+        v2 = tu2[uj]
+        for i in range(numba.uint64(cilo[j]), numba.uint64(cihi[j])):
+            a = k11[i + uo]
+            b = k12[i + uo]
+            c = k22[i + uo]
+            v1[i] += a * d1 + b * d2
+            v2[i] += b * d1 + c * d2
+
+
+@numba.njit(cache=True)
+def _tproduct(KT, q1, q2, silo, sihi, sjlo, sjhi, jmin, jmax, cilo, cihi, tu1, tu2):
+    """tu = K q (q in the row layout on the source rows) on the contact columns, transposed.
+
+    Same summation order as :func:`_matvec` (sources outer, in row order)."""
+    for j in range(jmin, jmax):
+        for i in range(cilo[j], cihi[j]):
+            tu1[j, i] = 0.0
+            tu2[j, i] = 0.0
+    for i2 in range(silo, sihi):
+        for j2 in range(sjlo[i2], sjhi[i2]):
+            d1 = q1[i2, j2]
+            d2 = q2[i2, j2]
+            if d1 == 0.0 and d2 == 0.0:
+                continue
+            _tscatter(KT, d1, d2, i2, j2, jmin, jmax, cilo, cihi, tu1, tu2)
+
+
+@numba.njit(cache=True)
+def _relax(KT0, a11, a22, g, i, j, jmin, jmax, cilo, cihi, w1, w2, th1, th2, tq1, tq2, tu1,
+           tu2, s1, s2, status, skip, omega):
+    """Element (i, j) of a Gauss–Seidel sweep: exact local solve, scatter of its change when
+    the change exceeds ``skip``. Returns (max-norm of the change, max-norm of the traction)."""
+    q1o = tq1[j, i]
+    q2o = tq2[j, i]
+    r1 = w1[i, j] - th1[j, i] + tu1[j, i] - a11 * q1o
+    r2 = w2[i, j] - th2[j, i] + tu2[j, i] - a22 * q2o
+    n1v, n2v, sa, sb, slip = _local(r1, r2, a11, a22, g[i, j])
+    s1[i, j] = sa
+    s2[i, j] = sb
+    status[i, j] = SLIP if slip else ADHESION
+    if omega != 1.0 and not slip:
+        n1v = q1o + omega * (n1v - q1o)
+        n2v = q2o + omega * (n2v - q2o)
+        tn = math.sqrt(n1v * n1v + n2v * n2v)
+        if tn > g[i, j]:
+            n1v *= g[i, j] / tn
+            n2v *= g[i, j] / tn
+    d1 = n1v - q1o
+    d2 = n2v - q2o
+    ad = max(abs(d1), abs(d2))
+    if ad > skip:
+        tq1[j, i] = n1v
+        tq2[j, i] = n2v
+        _tscatter(KT0, d1, d2, i, j, jmin, jmax, cilo, cihi, tu1, tu2)
+    return ad, max(abs(n1v), abs(n2v))
+
+
+@numba.njit(cache=True)
+def _gs_fast(KT0, g, ilo, ihi, jlo, jhi, jmin, jmax, cilo, cihi, w1, w2, th1, th2, tq1, tq2,
+             tu1, tu2, s1, s2, status, act, tol, maxit, work, fp):
+    """Block Gauss–Seidel of :func:`_gs_transient` (same order, same local solve) on the
+    transposed work arrays with the vectorised scatter, plus *partial sweeps*: after a full
+    sweep that did not converge, the elements whose change exceeded FAST_ACT × the sweep's
+    largest change are relaxed again on their own (same order) until their largest change
+    falls below FAST_PART_TOL·tol·max|q| or FAST_NPART partial sweeps; then the next full
+    sweep. Every partial sweep is block coordinate descent on the same strictly convex energy,
+    so the convergence of the full sweeps is kept; only full sweeps are tested for the stop
+    (no traction changed by more than tol·max(max|q|, 1e-6 max g)), exactly as the reference.
+
+    Returns (full sweeps, last max|Δq|); ``work[0]`` receives the element updates of the
+    partial sweeps divided by the number of contact elements (their cost in sweeps)."""
+    n2 = tq1.shape[0]
+    n1 = tq1.shape[1]
+    a11 = KT0[0, n2 - 1, n1 - 1]
+    a22 = KT0[2, n2 - 1, n1 - 1]
+    gmax = 0.0
+    m = 0
+    for i in range(ilo, ihi):
+        m += jhi[i] - jlo[i]
+        for j in range(jlo[i], jhi[i]):
+            if g[i, j] > gmax:
+                gmax = g[i, j]
+    it = 0
+    dmax = 0.0
+    qmax0 = 0.0
+    for i in range(ilo, ihi):
+        for j in range(jlo[i], jhi[i]):
+            qmax0 = max(qmax0, abs(tq1[j, i]), abs(tq2[j, i]))
+    # changes below FAST_SKIP·tol·max|q| are not applied (nor scattered), also in the first
+    # sweep (the warm start is often exact to far better than tol in most elements)
+    skip = fp[FP_SKIP] * tol * max(qmax0, 1e-6 * gmax)
+    nupd = 0
+    npart = int(fp[FP_NPART])
+    omega = fp[FP_OMEGA]
+    while it < maxit:
+        it += 1
+        dmax = 0.0
+        qmax = 0.0
+        for i in range(ihi - 1, ilo - 1, -1):  # leading edge (+x1) first
+            for j in range(jlo[i], jhi[i]):
+                ad, qn = _relax(KT0, a11, a22, g, i, j, jmin, jmax, cilo, cihi, w1, w2, th1,
+                                th2, tq1, tq2, tu1, tu2, s1, s2, status, skip, omega)
+                if ad > dmax:
+                    dmax = ad
+                if qn > qmax:
+                    qmax = qn
+        ref = tol * max(qmax, 1e-6 * gmax)
+        skip = max(fp[FP_SKIP] * ref, fp[FP_ADAPT] * dmax)
+        if dmax <= ref or it >= maxit:
+            break
+        if npart > 0:
+            # active set: elements that changed by more than FAST_ACT·dmax in this sweep
+            # (their residual is recomputed: one more local solve without update)
+            thr = fp[FP_ACT] * dmax
+            na = _collect(KT0, a11, a22, g, ilo, ihi, jlo, jhi, w1, w2, th1, th2, tq1, tq2,
+                          tu1, tu2, thr, act)
+            if na > 0 and na < m:
+                for _ in range(npart):
+                    pmax = 0.0
+                    for k in range(na):
+                        i = act[k] // n2
+                        j = act[k] - i * n2
+                        ad, qn = _relax(KT0, a11, a22, g, i, j, jmin, jmax, cilo, cihi, w1,
+                                        w2, th1, th2, tq1, tq2, tu1, tu2, s1, s2, status,
+                                        skip, omega)
+                        if ad > pmax:
+                            pmax = ad
+                    nupd += na
+                    if pmax <= fp[FP_PART_TOL] * ref:
+                        break
+    work[0] = nupd / m if m > 0 else 0.0
+    return it, dmax
+
+
+@numba.njit(cache=True)
+def _collect(KT0, a11, a22, g, ilo, ihi, jlo, jhi, w1, w2, th1, th2, tq1, tq2, tu1, tu2, thr,
+             act):
+    """Flat indices (sweep order) of the elements whose local solve would change them by more
+    than ``thr`` now; returns their number."""
+    n2 = tq1.shape[0]
+    na = 0
+    for i in range(ihi - 1, ilo - 1, -1):
+        for j in range(jlo[i], jhi[i]):
+            q1o = tq1[j, i]
+            q2o = tq2[j, i]
+            r1 = w1[i, j] - th1[j, i] + tu1[j, i] - a11 * q1o
+            r2 = w2[i, j] - th2[j, i] + tu2[j, i] - a22 * q2o
+            n1v, n2v, sa, sb, slip = _local(r1, r2, a11, a22, g[i, j])
+            if max(abs(n1v - q1o), abs(n2v - q2o)) > thr:
+                act[na] = i * n2 + j
+                na += 1
+    return na
+
+
+@numba.njit(cache=True)
+def nonsteady_step(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
+    """One non-steady rolling step (numba-callable, allocation-free).
+
+    The particles move by ``distance`` = V·dt (m, > 0) along −x1 since the previous call; the
+    previous traction is in ``st.q1/q2`` on entry (zero for a fresh start). F3 (N), semi-axes a
+    (rolling), b (lateral) (m), creepages ξ1, ξ2 (−), spin φ (1/m) and μ are those of this step;
+    F3 ≤ 0 means no contact. Results: ``st.q1/q2`` (traction on the wheel), ``st.s1/s2`` (slip
+    velocity / V), ``st.status``, ``st.out`` (F1, F2, Mz, slip fraction, elements in contact,
+    sweeps, last max|Δq|). Returns the number of sweeps; −1 if not converged in ``maxit``,
+    −2 if the contact area touches the grid boundary (grid too small; forces still computed).
+
+    Same discrete problem and stopping test as :func:`nonsteady_step_reference`; see
+    docs/theory/contact_kalker.md ("Fast non-steady step").
+    """
+    n1, n2 = st.p.shape
+    _save_previous(st)
+    clipped = _set_pressure(st, F3, a, b, mu)
+    if distance != st.fpar[_SHIFT]:
+        fill_tangential_kernel(n1, n2, st.fpar[_DX], st.fpar[_DY], st.fpar[_G], st.fpar[_NU],
+                               distance, st.Ks)
+        st.fpar[_SHIFT] = distance
+    if st.tpar[0] != st.fpar[_SHIFT]:
+        _transpose_kernel(st.Ks, st.KTs)
+        st.tpar[0] = st.fpar[_SHIFT]
+        st.hset[0] = 0
+    ilo = st.rows[0]
+    ihi = st.rows[1]
+    jmin, jmax = _col_ranges(ilo, ihi, st.jlo, st.jhi, st.cilo, st.cihi)
+    # h = K_Δ q' (previous traction, previous contact) at the current contact
+    _shifted_product(st, jmin, jmax)
+    reuse = _warm_start(st, tol)
+    for i in range(n1):
+        for j in range(n2):
+            st.tq1[j, i] = st.q1[i, j]
+            st.tq2[j, i] = st.q2[i, j]
+    if reuse:
+        for i in range(ilo, ihi):
+            for j in range(st.jlo[i], st.jhi[i]):
+                st.tu1[j, i] = st.u1[i, j]
+                st.tu2[j, i] = st.u2[i, j]
+        st.rows[5] += 1
+    else:
+        _tproduct(st.KT0, st.q1, st.q2, ilo, ihi, st.jlo, st.jhi, jmin, jmax, st.cilo,
+                  st.cihi, st.tu1, st.tu2)
+        st.rows[5] = 0
+    _rigid_slip(n1, n2, st.fpar[_DX], st.fpar[_DY], xi1, xi2, phi, distance, ilo, ihi,
+                st.jlo, st.jhi, st.w1, st.w2)
+    it, dmax = _gs_fast(st.KT0, st.g, ilo, ihi, st.jlo, st.jhi, jmin, jmax, st.cilo, st.cihi,
+                        st.w1, st.w2, st.th1, st.th2, st.tq1, st.tq2, st.tu1, st.tu2, st.s1,
+                        st.s2, st.status, st.act, tol, maxit, st.tpar[1:], st.fastpar)
+    for i in range(ilo, ihi):
+        for j in range(st.jlo[i], st.jhi[i]):
+            st.q1[i, j] = st.tq1[j, i]
+            st.q2[i, j] = st.tq2[j, i]
+            st.u1[i, j] = st.tu1[j, i]
+            st.u2[i, j] = st.tu2[j, i]
+            st.h1[i, j] = st.th1[j, i]
+            st.h2[i, j] = st.th2[j, i]
+    st.rows[4] = 1  # u = A q on the current contact
+    _totals(st, 1.0 / distance)
+    return _finish(st, it, dmax, clipped, it < maxit)
+
+
+@numba.njit(cache=True)
+def _shifted_product(st, jmin, jmax):
+    """th = K_Δ q' on the current contact (transposed). Incremental when the h of an earlier
+    fast step is still at hand for the same observation set and shift: th += K_Δ (q' − hq),
+    scattering only the elements whose traction changed (hq: the source of the h held); a
+    full product otherwise and at least every _REFRESH steps (rounding drift)."""
+    n1, n2 = st.p.shape
+    ilo = st.rows[0]
+    ihi = st.rows[1]
+    hs = st.hset
+    same = hs[0] == 1 and hs[1] == ilo and hs[2] == ihi and hs[3] < _REFRESH
+    if same:
+        for i in range(n1):
+            if hs[4 + i] != st.jlo[i] or hs[4 + n1 + i] != st.jhi[i]:
+                same = False
+                break
+    if same:
+        hs[3] += 1
+        for i in range(n1):
+            for j in range(n2):
+                d1 = st.qp1[i, j] - st.hq1[i, j]
+                d2 = st.qp2[i, j] - st.hq2[i, j]
+                if d1 != 0.0 or d2 != 0.0:
+                    _tscatter(st.KTs, d1, d2, i, j, jmin, jmax, st.cilo, st.cihi, st.th1,
+                              st.th2)
+    else:
+        _tproduct(st.KTs, st.qp1, st.qp2, st.rows[2], st.rows[3], st.pjlo, st.pjhi, jmin,
+                  jmax, st.cilo, st.cihi, st.th1, st.th2)
+        hs[0] = 1
+        hs[1] = ilo
+        hs[2] = ihi
+        hs[3] = 0
+        for i in range(n1):
+            hs[4 + i] = st.jlo[i]
+            hs[4 + n1 + i] = st.jhi[i]
+    st.hq1[:, :] = st.qp1
+    st.hq2[:, :] = st.qp2
+
+
+@numba.njit(cache=True)
+def _warm_start(st, tol):
+    """Start traction of the fast step into st.q1/q2 (zero outside the new contact); returns
+    True when u = A q left in st.u1/u2 by the previous solve is still exact (same contact,
+    same start values, fewer than _REFRESH reuses in a row).
+
+    Same rule as the reference (:func:`_transient_core`): q' + (q' − q'') where the element
+    was in contact in both previous steps, skipped when the increment is below 10·tol·max|q|;
+    clipped to the new bound."""
+    n1, n2 = st.p.shape
+    ilo = st.rows[0]
+    ihi = st.rows[1]
+    same_set = (st.rows[4] == 1 and st.rows[0] == st.rows[2] and st.rows[1] == st.rows[3])
+    dext = 0.0
+    qmax = 0.0
+    for i in range(ilo, ihi):
+        if st.jlo[i] != st.pjlo[i] or st.jhi[i] != st.pjhi[i]:
+            same_set = False
+        for j in range(st.jlo[i], st.jhi[i]):
+            qmax = max(qmax, abs(st.qp1[i, j]), abs(st.qp2[i, j]))
+            if st.qpp1[i, j] != 0.0 or st.qpp2[i, j] != 0.0:
+                dext = max(dext, abs(st.qp1[i, j] - st.qpp1[i, j]),
+                           abs(st.qp2[i, j] - st.qpp2[i, j]))
+    use_ext = dext > 10.0 * tol * qmax
+    order = int(st.fastpar[FP_EXTRAP])
+    changed = False
+    for i in range(n1):
+        for j in range(n2):
+            if ilo <= i < ihi and st.jlo[i] <= j < st.jhi[i]:
+                t1 = st.qp1[i, j]
+                t2 = st.qp2[i, j]
+                if use_ext and (t1 != 0.0 or t2 != 0.0) and (
+                        st.qpp1[i, j] != 0.0 or st.qpp2[i, j] != 0.0):
+                    if order == 2 and (st.qppp1[i, j] != 0.0 or st.qppp2[i, j] != 0.0):
+                        t1 = 3.0 * (t1 - st.qpp1[i, j]) + st.qppp1[i, j]
+                        t2 = 3.0 * (t2 - st.qpp2[i, j]) + st.qppp2[i, j]
+                    elif order >= 1:
+                        t1 += t1 - st.qpp1[i, j]
+                        t2 += t2 - st.qpp2[i, j]
+                gg = st.g[i, j]
+                tn = math.sqrt(t1 * t1 + t2 * t2)
+                if tn > gg * (1.0 + 1e-12):
+                    t1 *= gg / tn
+                    t2 *= gg / tn
+                if t1 != st.qp1[i, j] or t2 != st.qp2[i, j]:
+                    changed = True
+                st.q1[i, j] = t1
+                st.q2[i, j] = t2
+            else:
+                st.q1[i, j] = 0.0
+                st.q2[i, j] = 0.0
+    return same_set and not changed and st.rows[5] < _REFRESH
 
 
 @numba.njit(cache=True)
@@ -808,7 +1224,8 @@ class NonSteadyKalker:
     def reset(self) -> None:
         """Forget the previous traction (unloaded start)."""
         for arr in (self.state.q1, self.state.q2, self.state.u1, self.state.u2,
-                    self.state.qp1, self.state.qp2, self.state.qpp1, self.state.qpp2):
+                    self.state.qp1, self.state.qp2, self.state.qpp1, self.state.qpp2,
+                    self.state.qppp1, self.state.qppp2):
             arr[:] = 0.0
         self.state.rows[:] = 0
         self.state.jlo[:] = 0

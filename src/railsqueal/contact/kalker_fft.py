@@ -52,5 +52,36 @@ try:  # pragma: no cover - optional dependency
         out1[:, :] = u1[n1 - 1:2 * n1 - 1, n2 - 1:2 * n2 - 1]
         out2[:, :] = u2[n1 - 1:2 * n1 - 1, n2 - 1:2 * n2 - 1]
 
+    from rocket_fft import lowlevel as _ll
+
+    _AXES = np.array([0, 1], dtype=np.int64)
+
+    @numba.njit(cache=False)
+    def fft_matvec_numba_noalloc(Kf, q1, q2, work, f1, f2, out1, out2):
+        """Allocation-free variant (rocket-fft's low-level r2c/c2r into caller arrays, one
+        thread): ``work`` (2n1, 2n2) float, ``f1``/``f2`` (2n1, n2 + 1) complex buffers.
+
+        No numba (NRT) allocation; the FFT library may still use its own scratch memory.
+        Measured slower than the transposed direct product of kalker.py on the paper grid
+        (benchmarks/bench_nonsteady.py --products)."""
+        n1, n2 = q1.shape
+        m = work.shape[0] * work.shape[1]
+        work[:, :] = 0.0
+        work[:n1, :n2] = q1
+        _ll.r2c(work, f1, _AXES, True, 1.0, 1)
+        work[:n1, :n2] = q2
+        _ll.r2c(work, f2, _AXES, True, 1.0, 1)
+        for a in range(f1.shape[0]):
+            for b in range(f1.shape[1]):
+                x1 = f1[a, b]
+                x2 = f2[a, b]
+                f1[a, b] = Kf[0, a, b] * x1 + Kf[1, a, b] * x2
+                f2[a, b] = Kf[1, a, b] * x1 + Kf[2, a, b] * x2
+        _ll.c2r(f1, work, _AXES, False, 1.0 / m, 1)
+        out1[:, :] = work[n1 - 1:2 * n1 - 1, n2 - 1:2 * n2 - 1]
+        _ll.c2r(f2, work, _AXES, False, 1.0 / m, 1)
+        out2[:, :] = work[n1 - 1:2 * n1 - 1, n2 - 1:2 * n2 - 1]
+
 except ImportError:  # pragma: no cover
     fft_matvec_numba = None
+    fft_matvec_numba_noalloc = None

@@ -186,24 +186,14 @@ def mode_shapes_at(basis: ModalBasis, tri6: np.ndarray, points_ry, theta):
     """Φ and Φ,θ at spatial points (r, y, θ): arrays (p, 3, m) of trajectory-frame Cartesian
     components (X_T, Y_T, Z_T); θ = 0 is the bottom of the wheel (DESIGN.md §5 convention of
     :mod:`railsqueal.wheelset.rotation`)."""
-    from railsqueal.wheelset.rotation import _F_dtheta, _F_field, cyl_basis, theta_functions
+    from railsqueal.wheelset.rotation import cartesian_from_meridian
 
     pts = np.atleast_2d(np.asarray(points_ry, dtype=float))
     th = np.broadcast_to(np.asarray(theta, dtype=float), (pts.shape[0],))
     m = basis.n_modes
     Uflat = basis.U.reshape(basis.U.shape[0], 3 * m)
     Up = _interp_on_line(basis.nodes, tri6, Uflat, pts).reshape(len(pts), 3, m)
-    Q = cyl_basis(th)  # (p, 3, 3)
-    phi = np.zeros((len(pts), 3, m))
-    dphi = np.zeros((len(pts), 3, m))
-    for key in {(int(a), int(b)) for a, b in zip(basis.n, basis.kind, strict=True)}:
-        j = np.nonzero((basis.n == key[0]) & (basis.kind == key[1]))[0]
-        h, dh = theta_functions(key[0], key[1], th)
-        F, T = _F_field(h), _F_dtheta(h, dh)  # (p, 3, 3)
-        cyl = np.einsum("pab,pbj->paj", F, Up[:, :, j])
-        dcyl = np.einsum("pab,pbj->paj", T, Up[:, :, j])
-        phi[:, :, j] = np.einsum("pca,paj->pcj", Q, cyl)
-        dphi[:, :, j] = np.einsum("pca,paj->pcj", Q, dcyl)
+    phi, dphi = cartesian_from_meridian(Up, basis.n, basis.kind, th)
     return phi, dphi
 
 

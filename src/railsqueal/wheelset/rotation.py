@@ -38,7 +38,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["theta_functions", "rotation_matrices", "spin_eigenvalues", "cyl_basis"]
+__all__ = ["theta_functions", "rotation_matrices", "spin_eigenvalues", "cyl_basis",
+           "cartesian_from_meridian"]
 
 
 def cyl_basis(theta: np.ndarray) -> np.ndarray:
@@ -78,6 +79,27 @@ def _F_dtheta(h, dh):
     F[:, 1, 0], F[:, 1, 1] = h[:, 0], dh[:, 1]
     F[:, 2, 2] = dh[:, 2]
     return F
+
+
+def cartesian_from_meridian(U: np.ndarray, order_n: np.ndarray, kind: np.ndarray,
+                            theta: np.ndarray):
+    """Φ and Φ,θ (p, 3, m) in trajectory Cartesian components (X_T, Y_T, Z_T) at angles θ (p,)
+    from the meridian amplitudes U (p, 3, m) = (U_r, U_θ, U_y) of each mode at the points."""
+    th = np.broadcast_to(np.asarray(theta, dtype=float), (U.shape[0],))
+    Q = cyl_basis(th)  # (p, 3, 3)
+    phi = np.zeros(U.shape)
+    dphi = np.zeros(U.shape)
+    order_n = np.asarray(order_n)
+    kind = np.asarray(kind)
+    for key in sorted({(int(a), int(b)) for a, b in zip(order_n, kind, strict=True)}):
+        j = np.nonzero((order_n == key[0]) & (kind == key[1]))[0]
+        h, dh = theta_functions(key[0], key[1], th)
+        F, T = _F_field(h), _F_dtheta(h, dh)  # (p, 3, 3)
+        cyl = np.einsum("pab,pbj->paj", F, U[:, :, j])
+        dcyl = np.einsum("pab,pbj->paj", T, U[:, :, j])
+        phi[:, :, j] = np.einsum("pca,paj->pcj", Q, cyl)
+        dphi[:, :, j] = np.einsum("pca,paj->pcj", Q, dcyl)
+    return phi, dphi
 
 
 def _snap(x: float) -> float:

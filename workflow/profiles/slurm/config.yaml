@@ -51,6 +51,11 @@ set-threads:
   curving: 1
   tables: 1
   contact_figures: 1
+  simulate: 1
+  spectrum: 1
+  simulation_figures: 1
+  squeal_tables: 1
+  squeal_figures: 1
 
 set-resources:
   geometry:
@@ -90,3 +95,30 @@ set-resources:
     # 6.5 s wall (warm numba cache), 250 MB
     runtime: 10
     mem_mb: 1000
+  simulate:
+    # NOT YET MEASURED at config.yaml: about 1 h wall per simulation (1 s at 5 us, 200 000
+    # steps; the lead's estimate), so 600 min and 4000 MB until a full run is measured.
+    # test.yaml (10 ms, 1000 steps), 2026-12-16, load 6 on 2 cores: 191 s wall, 96 s CPU,
+    # 490 MB max RSS (numba cache warm)
+    runtime: 600
+    mem_mb: 4000
+  spectrum:
+    # test.yaml (2026-12-16, load 6 on 2 cores): 8.3 s wall, 4.0 s CPU, 285 MB max RSS;
+    # config.yaml not yet measured (200x longer records; the simulation artifact is read whole)
+    runtime: 30
+    mem_mb: 4000
+  simulation_figures:
+    # test.yaml (2026-12-16, load 6): 19 s wall, 9.6 s CPU, 340 MB; config.yaml not yet
+    # measured (Fig. 5 draws the whole 1 s record of both wheels)
+    runtime: 30
+    mem_mb: 4000
+  squeal_tables:
+    # test.yaml (2026-12-16, load 6): 7.7 s wall, 3.8 s CPU, 290 MB; reads only the spectra
+    # and the wheelset modes, whatever the simulated time
+    runtime: 10
+    mem_mb: 2000
+  squeal_figures:
+    # test.yaml (2026-12-16, load 6): 16 s wall, 7.9 s CPU, 336 MB; reads only the spectra
+    # and the wheelset modes
+    runtime: 10
+    mem_mb: 2000

@@ -1,0 +1,311 @@
+"""The numba time loop of the coupled model: preallocated state, recorder, no Python per step.
+
+Scheme (docs/theory/dynamics.md §3). Every structural subsystem (wheelset, each rail) is
+
+    ẍ + C ẋ + K x = f_body + f_contact(x, ẋ, history)
+
+and is advanced by the central-difference (leapfrog) scheme with the linear velocity terms
+averaged (trapezoidal):
+
+    (I + h C) v_{n+½} = (I − h C) v_{n−½} + Δt (f_n − K x_n),    x_{n+1} = x_n + Δt v_{n+½}
+
+with h = Δt/2, i.e. v_{n+½} = P v_{n−½} − (LK) x_n + L f_body + (LΦ_cᵀ) F_c, with
+P = (I + hC)⁻¹(I − hC), L = Δt (I + hC)⁻¹, LK, L f_body and L Φ_cᵀ (the contact forces
+have three components per contact) precomputed (dense for the wheelset, block by block for
+the rails, whose matrices are block-diagonal by |k|). Second order; for C skew (gyroscopic,
+moving-frame terms) P is a Cayley transform (no numerical energy growth), for dissipative C
+a contraction. The undamped stability limit is Δt·ω_max < 2 with ω_max the highest
+frequency of the system including the contact stiffnesses (checked before the loop).
+
+The contact forces f_n are evaluated once per step from x_n and the velocity at t_n predicted
+by second-order extrapolation, v_n ≈ (3 v_{n−½} − v_{n−3/2})/2: Hertz from the approach
+(Eq. 25–28), creepages (Eq. 29–30, spin Eq. 31 frozen) and Kalker's non-steady step with the
+shift V·Δt (:func:`railsqueal.contact.kalker.nonsteady_step`), which treats the stiff creep
+"damper" implicitly inside the patch. Optionally the contact is linearised (Hertz tangent and
+Kalker's linear creep law) for the verification against the exact solution of the linear
+system.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from railsqueal.contact.kalker import OUT_F1, OUT_F2, OUT_ITER, OUT_SLIPFRAC, nonsteady_step
+
+# indices of the per-wheel scalar parameters (cpar[side, :])
+C_KH, C_DELTA, C_AA, C_AB, C_ESTAR, C_XI1, C_XI2, C_SPIN, C_MU, C_LIN_K, C_LIN_C11, \
+    C_LIN_C22, C_LIN_C23, C_F1_FROZEN, C_F2_FROZEN = range(15)
+N_CPAR = 15
+# recorder columns per wheel (rec[step, side, :])
+R_F1, R_F2, R_F3, R_MUF3, R_FT, R_XI1, R_XI2, R_SPIN, R_SLIP, R_LOSS, R_ITER = range(11)
+N_REC = 11
+REC_NAMES = ("F1", "F2", "F3", "traction_bound", "tangential_force", "xi1", "xi2", "spin",
+             "slip_fraction", "contact_loss", "iterations")
+# contact models
+MODEL_KALKER, MODEL_LINEAR, MODEL_FROZEN = 0, 1, 2
+# exit codes of run_chunk
+OK, SOLVER_NOT_CONVERGED, GRID_TOO_SMALL, NON_FINITE = 0, 1, 2, 3
+
+
+@numba.njit(cache=True, fastmath=True)
+def _wheelset_update(Pw, LKw, cw, LPhi, fc, q, v, work):
+    """v ← P v − (LK) q + L f0 + Σ_s (LΦ_sᵀ) F_s (dense; L f0 and LΦᵀ precomputed)."""
+    n = q.size
+    for i in range(n):
+        acc = cw[i]
+        for j in range(n):
+            acc += Pw[i, j] * v[j] - LKw[i, j] * q[j]
+        for s in range(2):
+            acc += LPhi[s, i, 0] * fc[s, 0] + LPhi[s, i, 1] * fc[s, 1] + LPhi[s, i, 2] * fc[s, 2]
+        work[i] = acc
+    for i in range(n):
+        v[i] = work[i]
+
+
+@numba.njit(cache=True, fastmath=True)
+def _rail_update(bptr, boff, Pf, LKf, Lth, F, p, v, work):
+    """Block-diagonal v ← P v − (LK) p − (Lθᵀ) F (the rail gets −F); blocks
+    [bptr[b], bptr[b+1]), matrices flattened row-major from boff[b]."""
+    nb = bptr.size - 1
+    for b in range(nb):
+        i0 = bptr[b]
+        n = bptr[b + 1] - i0
+        o = boff[b]
+        for i in range(n):
+            acc = -(Lth[i0 + i, 0] * F[0] + Lth[i0 + i, 1] * F[1] + Lth[i0 + i, 2] * F[2])
+            for j in range(n):
+                acc += Pf[o + i * n + j] * v[i0 + j] - LKf[o + i * n + j] * p[i0 + j]
+            work[i] = acc
+        for i in range(n):
+            v[i0 + i] = work[i]
+
+
+@numba.njit(cache=True)
+def _dot3(M, k, x):
+    """Rows of M[k] (3, n) times x: returns 3 components."""
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    for j in range(x.size):
+        xj = x[j]
+        a0 += M[k, 0, j] * xj
+        a1 += M[k, 1, j] * xj
+        a2 += M[k, 2, j] * xj
+    return a0, a1, a2
+
+
+@numba.njit(cache=True)
+def contact_kinematics(k, phi_w, dphi_w, th_r, dth_r, spin, speed, q, vq, p, vp):
+    """Wheel and rail contact-point displacement and material velocity (trajectory frame):
+    w = Φ q, v_w = Φ q̇ + Ω Φ,θ q; r = θ p, v_r = θ ṗ − V θ,x p."""
+    w0, w1, w2 = _dot3(phi_w, k, q)
+    a0, a1, a2 = _dot3(phi_w, k, vq)
+    b0, b1, b2 = _dot3(dphi_w, k, q)
+    r0, r1, r2 = _dot3(th_r, k, p)
+    c0, c1, c2 = _dot3(th_r, k, vp)
+    d0, d1, d2 = _dot3(dth_r, k, p)
+    return (w0, w1, w2, a0 + spin * b0, a1 + spin * b1, a2 + spin * b2,
+            r0, r1, r2, c0 - speed * d0, c1 - speed * d1, c2 - speed * d2)
+
+
+@numba.njit(cache=True)
+def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
+              Pw, LKw, cw, LPhi, bptr, boff, Pr, LKr, Lth,
+              phi_w, dphi_w, th_r, dth_r, frame, cpar, ref, st0, st1,
+              q, vq, vq_old, p, vp, vp_old, fc, work_w, work_r,
+              rec, rec_q, rec_q_k0, rec_rigid, rigid_map, rec_energy, fam, omega2_w, omega2_r,
+              q_bar, p_bar, patch_k0, patch_every, patch_n, pq, pstat, pp):
+    """Advance steps k0 … k1−1 (step k records the state at t_k, then advances to t_{k+1}).
+
+    ``ref[side]``: reference wheel displacement (0:3), rail displacement (3:6) and relative
+    velocity (6:9) at equilibrium. Returns (exit code, step reached). Exit codes: OK,
+    SOLVER_NOT_CONVERGED, GRID_TOO_SMALL, NON_FINITE (state left at the last good step).
+    """
+    nw = q.size
+    nr = p.shape[1]
+    distance = speed * dt
+    for k in range(k0, k1):
+        for s in range(2):
+            st = st0 if s == 0 else st1
+            # velocities predicted at t_k (second-order extrapolation of the half steps)
+            for i in range(nw):
+                work_w[i] = 1.5 * vq[i] - 0.5 * vq_old[i]
+            for i in range(nr):
+                work_r[i] = 1.5 * vp[s, i] - 0.5 * vp_old[s, i]
+            (w0, w1, w2, vw0, vw1, vw2, r0, r1, r2, vr0, vr1, vr2) = contact_kinematics(
+                s, phi_w, dphi_w, th_r, dth_r, spin, speed, q, work_w, p[s], work_r[:nr])
+            d0 = (r0 - ref[s, 3]) - (w0 - ref[s, 0])
+            d1 = (r1 - ref[s, 4]) - (w1 - ref[s, 1])
+            d2 = (r2 - ref[s, 5]) - (w2 - ref[s, 2])
+            ddelta = d0 * frame[s, 2, 0] + d1 * frame[s, 2, 1] + d2 * frame[s, 2, 2]
+            g0 = (vw0 - vr0) - ref[s, 6]
+            g1 = (vw1 - vr1) - ref[s, 7]
+            g2 = (vw2 - vr2) - ref[s, 8]
+            xi1 = cpar[s, C_XI1] + (g0 * frame[s, 0, 0] + g1 * frame[s, 0, 1]
+                                    + g2 * frame[s, 0, 2]) / speed
+            xi2 = cpar[s, C_XI2] + (g0 * frame[s, 1, 0] + g1 * frame[s, 1, 1]
+                                    + g2 * frame[s, 1, 2]) / speed
+            phi_sp = cpar[s, C_SPIN]
+            mu = cpar[s, C_MU]
+            dtot = cpar[s, C_DELTA] + ddelta
+            loss = 0.0
+            iters = 0.0
+            slipfrac = 0.0
+            if model == MODEL_LINEAR:
+                F3 = cpar[s, C_KH] * cpar[s, C_DELTA] ** 1.5 + cpar[s, C_LIN_K] * ddelta
+                F1 = -cpar[s, C_LIN_C11] * xi1
+                F2 = -cpar[s, C_LIN_C22] * xi2 - cpar[s, C_LIN_C23] * phi_sp
+            elif model == MODEL_FROZEN:
+                F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot) if dtot > 0.0 else 0.0
+                F1 = cpar[s, C_F1_FROZEN]
+                F2 = cpar[s, C_F2_FROZEN]
+            else:
+                if dtot > 0.0:
+                    F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot)
+                else:
+                    F3 = 0.0
+                    loss = 1.0
+                sc = (F3 / cpar[s, C_ESTAR]) ** (1.0 / 3.0)
+                code = nonsteady_step(st, F3, cpar[s, C_AA] * sc, cpar[s, C_AB] * sc, xi1, xi2,
+                                      phi_sp, mu, distance, tol, maxit)
+                F1 = st.out[OUT_F1]
+                F2 = st.out[OUT_F2]
+                iters = st.out[OUT_ITER]
+                slipfrac = st.out[OUT_SLIPFRAC]
+                if code == -1:
+                    return SOLVER_NOT_CONVERGED, k
+                if code == -2:
+                    return GRID_TOO_SMALL, k
+            if not (math.isfinite(F1) and math.isfinite(F2) and math.isfinite(F3)):
+                return NON_FINITE, k
+            rec[k, s, R_F1] = F1
+            rec[k, s, R_F2] = F2
+            rec[k, s, R_F3] = F3
+            rec[k, s, R_MUF3] = mu * F3
+            rec[k, s, R_FT] = math.sqrt(F1 * F1 + F2 * F2)
+            rec[k, s, R_XI1] = xi1
+            rec[k, s, R_XI2] = xi2
+            rec[k, s, R_SPIN] = phi_sp
+            rec[k, s, R_SLIP] = slipfrac
+            rec[k, s, R_LOSS] = loss
+            rec[k, s, R_ITER] = iters
+            # force on the wheel in the trajectory frame; the rail gets the opposite
+            Fx = F1 * frame[s, 0, 0] + F2 * frame[s, 1, 0] + F3 * frame[s, 2, 0]
+            Fy = F1 * frame[s, 0, 1] + F2 * frame[s, 1, 1] + F3 * frame[s, 2, 1]
+            Fz = F1 * frame[s, 0, 2] + F2 * frame[s, 1, 2] + F3 * frame[s, 2, 2]
+            fc[s, 0] = Fx
+            fc[s, 1] = Fy
+            fc[s, 2] = Fz
+            if patch_n > 0 and k >= patch_k0 and (k - patch_k0) % patch_every == 0:
+                ip = (k - patch_k0) // patch_every
+                if ip < patch_n and model == MODEL_KALKER:
+                    n1s, n2s = st.q1.shape
+                    for i in range(n1s):
+                        for j in range(n2s):
+                            pq[ip, s, 0, i, j] = st.q1[i, j]
+                            pq[ip, s, 1, i, j] = st.q2[i, j]
+                            pstat[ip, s, i, j] = st.status[i, j]
+                            pp[ip, s, i, j] = st.p[i, j]
+        # recorder: rigid-body motion, modal energies, modal coordinates
+        for r in range(rec_rigid.shape[1]):
+            acc = 0.0
+            for i in range(nw):
+                acc += rigid_map[r, i] * (q[i] - q_bar[i])
+            rec_rigid[k, r] = acc
+        for f in range(rec_energy.shape[1]):
+            rec_energy[k, f] = 0.0
+        for i in range(nw):
+            vi = 1.5 * vq[i] - 0.5 * vq_old[i]  # velocity at t_k, as for the contact
+            dq = q[i] - q_bar[i]
+            rec_energy[k, fam[i]] += 0.5 * (vi * vi + omega2_w[i] * dq * dq)
+        nfam = rec_energy.shape[1] - 2
+        for s in range(2):
+            e = 0.0
+            for i in range(nr):
+                vi = 1.5 * vp[s, i] - 0.5 * vp_old[s, i]
+                dp = p[s, i] - p_bar[s, i]
+                e += 0.5 * (vi * vi + omega2_r[i] * dp * dp)
+            rec_energy[k, nfam + s] = e
+        if k >= rec_q_k0:
+            for i in range(nw):
+                rec_q[k - rec_q_k0, i] = q[i]
+        # structural update: v_{k+1/2} of every subsystem first, then x_{k+1}; a non-finite
+        # velocity leaves the state at t_k untouched (the last good state)
+        for i in range(nw):
+            vq_old[i] = vq[i]
+        _wheelset_update(Pw, LKw, cw, LPhi, fc, q, vq, work_w)
+        for s in range(2):
+            for i in range(nr):
+                vp_old[s, i] = vp[s, i]
+            _rail_update(bptr, boff, Pr, LKr, Lth[s], fc[s], p[s], vp[s], work_r)
+        bad = False
+        for i in range(nw):
+            if not math.isfinite(vq[i]):
+                bad = True
+        for s in range(2):
+            for i in range(nr):
+                if not math.isfinite(vp[s, i]):
+                    bad = True
+        if bad:
+            for i in range(nw):
+                vq[i] = vq_old[i]
+            for s in range(2):
+                for i in range(nr):
+                    vp[s, i] = vp_old[s, i]
+            return NON_FINITE, k
+        for i in range(nw):
+            q[i] += dt * vq[i]
+        for s in range(2):
+            for i in range(nr):
+                p[s, i] += dt * vp[s, i]
+    return OK, k1
+
+
+@numba.njit(cache=True)
+def structural_only(nsteps, dt, Pw, LKw, cw, LPhi, bptr, boff, Pr, LKr, Lth, q, vq, p, vp, fc,
+                    work_w, work_r):
+    """The structural part of the loop alone (for the per-step cost split)."""
+    for _ in range(nsteps):
+        _wheelset_update(Pw, LKw, cw, LPhi, fc, q, vq, work_w)
+        for i in range(q.size):
+            q[i] += dt * vq[i]
+        for s in range(2):
+            _rail_update(bptr, boff, Pr, LKr, Lth[s], fc[s], p[s], vp[s], work_r)
+            for i in range(p.shape[1]):
+                p[s, i] += dt * vp[s, i]
+
+
+def step_matrices(C: np.ndarray, K: np.ndarray, dt: float):
+    """P = (I + hC)⁻¹(I − hC), L = Δt (I + hC)⁻¹ and LK = L K (dense), h = Δt/2."""
+    n = C.shape[0]
+    I = np.eye(n)
+    Minv = np.linalg.inv(I + 0.5 * dt * C)
+    L = dt * Minv
+    return Minv @ (I - 0.5 * dt * C), L, L @ K
+
+
+def rail_step_blocks(C_r, K_r, block_ptr, dt: float):
+    """Flattened per-block (P, L, LK) of the rail (block-diagonal by |k|) and the offsets."""
+    C = C_r.tocsr()
+    K = K_r.tocsr()
+    P_list, L_list, K_list, offs = [], [], [], [0]
+    for b in range(block_ptr.size - 1):
+        sl = slice(int(block_ptr[b]), int(block_ptr[b + 1]))
+        Cb = C[sl, sl].toarray()
+        Kb = K[sl, sl].toarray()
+        Pb, Lb, Kb = step_matrices(Cb, Kb, dt)  # Kb: L K of the block
+        P_list.append(Pb.ravel())
+        L_list.append(Lb.ravel())
+        K_list.append(Kb.ravel())
+        offs.append(offs[-1] + Pb.size)
+    # the blocks must be the whole matrix (block-diagonal by |k|)
+    blk = np.repeat(np.arange(block_ptr.size - 1), np.diff(block_ptr))
+    for M in (C.tocoo(), K.tocoo()):
+        off = blk[M.row] != blk[M.col]
+        if np.any(M.data[off] != 0.0):
+            raise ValueError("rail modal matrices are not block-diagonal by |k| (block_ptr)")
+    return (np.concatenate(P_list), np.concatenate(L_list), np.concatenate(K_list),
+            np.asarray(offs, dtype=np.int64))

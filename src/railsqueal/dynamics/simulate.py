@@ -1,0 +1,388 @@
+"""Run one time-domain simulation: assemble, start from the equilibrium, integrate in chunks.
+
+:func:`prepare` builds everything before the loop (assembly, tangential start-up, equilibrium,
+stability check, preallocated state and recorders); :func:`run` advances it chunk by chunk
+(progress line per chunk, checkpoint every ``checkpoint_interval_s`` of simulated time through
+a callback) and :func:`datasets` turns the recorded arrays into the artifact's datasets.
+Checkpoint/resume: :func:`state_arrays` / :func:`restore_state` give and take every array of
+the run (modal coordinates and velocities, every array of both tangential states, recorders
+and the step reached), so a resumed run continues bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from railsqueal.contact.creep_coefficients import creep_coefficients
+from railsqueal.dynamics import loop as L
+from railsqueal.dynamics.equilibrium import solve_equilibrium, start_tangential
+from railsqueal.dynamics.system import WHEEL_FAMILIES, CoupledSystem
+
+__all__ = ["Run", "prepare", "run", "datasets", "state_arrays", "restore_state",
+           "stability_frequency", "SimulationError"]
+
+RIGID_NAMES = ("x", "y", "z", "roll", "yaw", "spin")
+_MODELS = {"kalker": L.MODEL_KALKER, "linear": L.MODEL_LINEAR, "frozen": L.MODEL_FROZEN}
+
+
+class SimulationError(RuntimeError):
+    """The run stopped (solver failure, non-finite state); the last good state is kept."""
+
+
+@dataclass
+class Run:
+    system: CoupledSystem
+    options: dict
+    dt: float
+    n_steps: int
+    model: int
+    eq: object
+    arrays: dict  #: every array the loop reads or writes (state, recorders, matrices)
+    states: list  #: the two KalkerState namedtuples
+    step: int = 0
+    cost: dict = field(default_factory=dict)
+
+
+def _rigid_map(system: CoupledSystem) -> np.ndarray:
+    """(6, nw): rigid-body motion (x, y, z of the centre; roll, yaw; spin angle) per unit
+    modal coordinate, from the journal shapes (centre = their mean, rotations from their
+    difference over the journal distance) and the spin mode's rotation."""
+    ab = system.axlebox_phi  # [inner (+Y), outer (−Y)], XYZ, mode
+    jc = 1.0
+    M = np.zeros((6, system.nw))
+    M[0:3] = 0.5 * (ab[0] + ab[1])
+    d = ab[0] - ab[1]  # u(+jc) − u(−jc) = ω × (0, 2jc, 0) = 2jc (−ω_z, 0, ω_x)
+    M[3] = d[2] / (2.0 * jc)
+    M[4] = -d[0] / (2.0 * jc)
+    M[:, ~system.rigid] = 0.0
+    M[5, system.spin_mode] = system.spin_per_q
+    return M
+
+
+def stability_frequency(system: CoupledSystem) -> float:
+    """Upper bound of the highest angular frequency of the undamped coupled system (rad/s).
+
+    λ_max(A + Σ k_i d_i d_iᵀ) ≤ λ_max(A) + Σ k_i |d_i|² with A the symmetric part of the
+    structural stiffness (wheelset dense, rail blocks) and the contact springs: the Hertz
+    tangent 1.5 K_H δ̄^½ along x3 and the patch's tangential stiffness 8 G c/(3 (2 − ν))·…
+    (Mindlin, c = √(ab)) along x1 and x2, d_i the contact-point direction row [−Φ_c; θ_c].
+    """
+    Kw = 0.5 * (system.K_w + system.K_w.T)
+    lam = float(np.linalg.eigvalsh(Kw)[-1])
+    Kr = system.K_r.tocsr()
+    lam_r = 0.0
+    bp = system.block_ptr
+    for b in range(bp.size - 1):
+        sl = slice(int(bp[b]), int(bp[b + 1]))
+        kb = Kr[sl, sl].toarray()
+        lam_r = max(lam_r, float(np.linalg.eigvalsh(0.5 * (kb + kb.T))[-1]))
+    extra = 0.0
+    for c in system.contacts:
+        kn = 1.5 * c.K_H * math.sqrt(c.delta_bar)
+        sc = (c.F3_bar / system.E_star) ** (1.0 / 3.0)
+        cab = math.sqrt(c.alpha_a * c.alpha_b) * sc
+        kt = 8.0 * system.G * cab / (2.0 - system.nu)
+        for i, k in ((2, kn), (0, kt), (1, kt)):
+            x = c.frame[i]
+            dw = x @ c.phi_w
+            dr = x @ c.theta_r
+            extra += k * (dw @ dw + dr @ dr)
+    return math.sqrt(max(lam, lam_r) + extra)
+
+
+def _linear_creep(system, c):
+    """Kalker's linear creep law at the quasi-static patch: (G ab C11, G ab C22, G (ab)^1.5 C23)."""
+    sc = (c.F3_bar / system.E_star) ** (1.0 / 3.0)
+    a, b = c.alpha_a * sc, c.alpha_b * sc
+    c11, c22, c23 = creep_coefficients(a / b, system.nu, extrapolate="asymptotic")
+    ab = a * b
+    return system.G * ab * c11, system.G * ab * c22, system.G * ab**1.5 * c23
+
+
+def prepare(system: CoupledSystem, *, dt: float, duration: float, options: dict,
+            axle_load: float) -> Run:
+    """Everything before the loop; raises ValueError for inputs the run cannot take."""
+    model_name = options.get("contact_model", "kalker")
+    if model_name not in _MODELS:
+        raise ValueError(f"dynamics.contact_model: value {model_name!r}; expected one of "
+                         f"{sorted(_MODELS)}")
+    model = _MODELS[model_name]
+    n_steps = int(round(duration / dt))
+    if n_steps < 1:
+        raise ValueError(f"discretisation.duration_s = {duration} with time_step_s = {dt}: "
+                         "expected at least one step")
+    w_max = stability_frequency(system)
+    limit = float(options.get("stability_limit", 1.8))
+    if dt * w_max > limit:
+        raise ValueError(
+            f"discretisation.time_step_s = {dt:g} s: the central-difference scheme needs "
+            f"dt·ω_max ≤ {limit} and the coupled system with the contact stiffnesses reaches "
+            f"ω_max = {w_max:.4g} rad/s ({w_max / (2 * math.pi):.0f} Hz): use "
+            f"time_step_s ≤ {limit / w_max:.3g} s")
+    states, forces, steps = start_tangential(system, dt, *_solver_settings(options))
+    if model == L.MODEL_LINEAR:
+        for s, c in enumerate(system.contacts):
+            c11, c22, c23 = _linear_creep(system, c)
+            forces[s, 0] = -c11 * c.xi_bar[0]
+            forces[s, 1] = -c22 * c.xi_bar[1] - c23 * c.xi_bar[2]
+    eq = solve_equilibrium(system, forces, axle_load=axle_load,
+                           max_correction_fraction=float(
+                               options.get("max_axlebox_correction_fraction", 0.01)))
+    eq.tangential_steps = steps
+    return build_run(system, dt=dt, duration=duration, options=options, eq=eq, states=states,
+                     omega_max=w_max)
+
+
+def _solver_settings(options) -> tuple[float, int]:
+    return (float(options.get("tangential_tolerance", 1e-5)),
+            int(options.get("tangential_max_sweeps", 5000)))
+
+
+def build_run(system: CoupledSystem, *, dt: float, duration: float, options: dict, eq,
+              states, omega_max: float = float("nan")) -> Run:
+    """Step matrices, state and recorders of a run from a given start (``eq``, ``states``)."""
+    model_name = options.get("contact_model", "kalker")
+    model = _MODELS[model_name]
+    tol, maxit = _solver_settings(options)
+    n_steps = int(round(duration / dt))
+    forces = eq.contact_forces
+    nw, nr = system.nw, system.nr
+    Pw, Lw, LKw = L.step_matrices(system.C_w, system.K_w, dt)
+    Pr, Lr, LKr, boff = L.rail_step_blocks(system.C_r, system.K_r, system.block_ptr, dt)
+    # L θ_cᵀ per rail (block-diagonal L applied to the three contact columns)
+    Lth = np.zeros((2, nr, 3))
+    bp = system.block_ptr
+    for b in range(bp.size - 1):
+        i0, i1 = int(bp[b]), int(bp[b + 1])
+        nb = i1 - i0
+        Lb = Lr[boff[b]:boff[b] + nb * nb].reshape(nb, nb)
+        for s, c in enumerate(system.contacts):
+            Lth[s, i0:i1] = Lb @ c.theta_r[:, i0:i1].T
+    maxb = int(np.max(np.diff(system.block_ptr)))
+    cpar = np.zeros((2, L.N_CPAR))
+    for s, c in enumerate(system.contacts):
+        cpar[s, L.C_KH] = c.K_H
+        cpar[s, L.C_DELTA] = c.delta_bar
+        cpar[s, L.C_AA] = c.alpha_a
+        cpar[s, L.C_AB] = c.alpha_b
+        cpar[s, L.C_ESTAR] = system.E_star
+        cpar[s, L.C_XI1:L.C_SPIN + 1] = c.xi_bar
+        cpar[s, L.C_MU] = c.friction
+        cpar[s, L.C_LIN_K] = 1.5 * c.K_H * math.sqrt(c.delta_bar)
+        cpar[s, L.C_LIN_C11:L.C_LIN_C23 + 1] = _linear_creep(system, c)
+        cpar[s, L.C_F1_FROZEN] = forces[s, 0]
+        cpar[s, L.C_F2_FROZEN] = forces[s, 1]
+    modal_window = float(options.get("modal_window_s", 0.05))
+    n_q = min(n_steps, max(1, int(round(modal_window / dt))))
+    patch_window = float(options.get("patch_window_s", 0.005))
+    patch_every = int(options.get("patch_every_steps", 2))
+    n_patch_steps = min(n_steps, int(round(patch_window / dt)))
+    patch_n = n_patch_steps // patch_every if model == L.MODEL_KALKER else 0
+    n1 = max(c.grid.n1 for c in system.contacts)
+    n2 = max(c.grid.n2 for c in system.contacts)
+    # both patches in one recorder array, each in the leading corner of the larger grid
+    arr = dict(
+        Pw=Pw, LKw=LKw, cw=Lw @ eq.f0_w,
+        LPhi=np.stack([Lw @ c.phi_w.T for c in system.contacts]),
+        bptr=system.block_ptr.copy(), boff=boff, Pr=Pr, LKr=LKr, Lth=Lth,
+        phi_w=np.stack([c.phi_w for c in system.contacts]),
+        dphi_w=np.stack([c.dphi_w for c in system.contacts]),
+        th_r=np.stack([c.theta_r for c in system.contacts]),
+        dth_r=np.stack([c.dtheta_r for c in system.contacts]),
+        frame=np.stack([c.frame for c in system.contacts]), cpar=cpar, ref=eq.ref.copy(),
+        q=eq.q_bar.copy(), vq=np.zeros(nw), vq_old=np.zeros(nw), p=eq.p_bar.copy(),
+        vp=np.zeros((2, nr)), vp_old=np.zeros((2, nr)), fc=np.zeros((2, 3)),
+        work_w=np.zeros(nw), work_r=np.zeros(max(nr, 2 * maxb)),
+        rec=np.zeros((n_steps, 2, L.N_REC)), rec_q=np.zeros((n_q, nw)),
+        rec_rigid=np.zeros((n_steps, 6)), rigid_map=_rigid_map(system),
+        rec_energy=np.zeros((n_steps, len(WHEEL_FAMILIES) + 2)),
+        fam=system.family_w.astype(np.int64), omega2_w=system.omega2_w.copy(),
+        omega2_r=system.omega2_r.copy(), q_bar=eq.q_bar.copy(), p_bar=eq.p_bar.copy(),
+        pq=np.zeros((max(patch_n, 1), 2, 2, n1, n2)),
+        pstat=np.zeros((max(patch_n, 1), 2, n1, n2), dtype=np.int8),
+        pp=np.zeros((max(patch_n, 1), 2, n1, n2)),
+    )
+    opts = dict(options, contact_model=model_name, tol=tol, maxit=maxit,
+                rec_q_k0=n_steps - n_q, patch_k0=n_steps - patch_n * patch_every,
+                patch_every=patch_every, patch_n=patch_n, omega_max=omega_max)
+    return Run(system=system, options=opts, dt=dt, n_steps=n_steps, model=model, eq=eq,
+               arrays=arr, states=list(states))
+
+
+def _chunk(run: Run, k1: int) -> tuple[int, int]:
+    a, s = run.arrays, run.system
+    o = run.options
+    return L.run_chunk(
+        run.step, k1, run.dt, s.speed, s.spin, run.model, o["tol"], o["maxit"],
+        a["Pw"], a["LKw"], a["cw"], a["LPhi"], a["bptr"], a["boff"], a["Pr"], a["LKr"],
+        a["Lth"], a["phi_w"], a["dphi_w"], a["th_r"], a["dth_r"], a["frame"], a["cpar"],
+        a["ref"], run.states[0], run.states[1],
+        a["q"], a["vq"], a["vq_old"], a["p"], a["vp"], a["vp_old"], a["fc"],
+        a["work_w"], a["work_r"],
+        a["rec"], a["rec_q"], o["rec_q_k0"], a["rec_rigid"], a["rigid_map"], a["rec_energy"],
+        a["fam"], a["omega2_w"], a["omega2_r"], a["q_bar"], a["p_bar"],
+        o["patch_k0"], o["patch_every"], o["patch_n"], a["pq"], a["pstat"], a["pp"])
+
+
+def run(run: Run, *, checkpoint=None, log=sys.stderr) -> Run:
+    """Advance to the end (or raise SimulationError after saving the last good state)."""
+    o = run.options
+    chunk = max(1, int(round(float(o.get("progress_interval_s", 0.01)) / run.dt)))
+    every = max(1, int(round(float(o.get("checkpoint_interval_s", 0.05)) / run.dt)))
+    _chunk(run, run.step)  # zero steps: compiles (or loads) the kernel outside the timing
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    cpu_prev = run.cost.get("cpu_s", 0.0)
+    wall_prev = run.cost.get("wall_s", 0.0)
+    next_ckpt = (run.step // every + 1) * every
+    while run.step < run.n_steps:
+        k1 = min(run.n_steps, run.step + chunk, next_ckpt)
+        t_start = time.perf_counter()
+        code, k = _chunk(run, k1)
+        run.cost["cpu_s"] = cpu_prev + time.process_time() - cpu0
+        run.cost["wall_s"] = wall_prev + time.perf_counter() - wall0
+        if code != L.OK:
+            run.step = k
+            if checkpoint is not None:
+                checkpoint(run)
+            what = {L.SOLVER_NOT_CONVERGED: "the tangential solver did not converge",
+                    L.GRID_TOO_SMALL: "the contact patch outgrew its grid "
+                                      "(dynamics.grid_margin)",
+                    L.NON_FINITE: "the state became non-finite (diverging response)"}[code]
+            raise SimulationError(f"simulation {run.system.sim_id!r} stopped at step {k} "
+                                  f"(t = {k * run.dt * 1e3:.3f} ms): {what}; the last good "
+                                  "state is in the checkpoint")
+        steps = k1 - run.step
+        run.step = k1
+        rate = steps / max(time.perf_counter() - t_start, 1e-9)
+        eta = (run.n_steps - run.step) / max(rate, 1e-9)
+        print(f"simulate {run.system.sim_id}: t = {run.step * run.dt * 1e3:9.3f} ms "
+              f"({100.0 * run.step / run.n_steps:5.1f} %), {rate:8.0f} steps/s, "
+              f"ETA {eta / 60:6.1f} min", file=log, flush=True)
+        if checkpoint is not None and run.step >= next_ckpt and run.step < run.n_steps:
+            checkpoint(run)
+            next_ckpt += every
+    return run
+
+
+def structural_cost_per_step(run: Run, nsteps: int = 2000) -> float:
+    """CPU seconds per step of the structural part alone (on copies of the state)."""
+    a = run.arrays
+    q, vq, p, vp = a["q"].copy(), a["vq"].copy(), a["p"].copy(), a["vp"].copy()
+    args = (run.dt, a["Pw"], a["LKw"], a["cw"], a["LPhi"], a["bptr"], a["boff"], a["Pr"],
+            a["LKr"], a["Lth"], q, vq, p, vp, a["fc"].copy(), a["work_w"].copy(),
+            a["work_r"].copy())
+    L.structural_only(10, *args)
+    t0 = time.process_time()
+    L.structural_only(nsteps, *args)
+    return (time.process_time() - t0) / nsteps
+
+
+#: arrays of the run state saved in a checkpoint (besides both tangential states)
+STATE_KEYS = ("q", "vq", "vq_old", "p", "vp", "vp_old", "fc", "rec", "rec_q", "rec_rigid",
+              "rec_energy", "pq", "pstat", "pp")
+
+
+def state_arrays(run: Run) -> dict:
+    """Every array needed to resume: run state, recorders, both KalkerStates, the step."""
+    out = {k: run.arrays[k] for k in STATE_KEYS}
+    for s, st in enumerate(run.states):
+        for name in st._fields:
+            out[f"kalker{s}/{name}"] = getattr(st, name)
+    out["step"] = np.array(run.step, dtype=np.int64)
+    out["cost_cpu_s"] = np.array(run.cost.get("cpu_s", 0.0))
+    out["cost_wall_s"] = np.array(run.cost.get("wall_s", 0.0))
+    return out
+
+
+def restore_state(run: Run, saved: dict) -> None:
+    """Inverse of :func:`state_arrays` (in place, so numba sees the same buffers)."""
+    for k in STATE_KEYS:
+        run.arrays[k][...] = saved[k]
+    for s, st in enumerate(run.states):
+        for name in st._fields:
+            getattr(st, name)[...] = saved[f"kalker{s}/{name}"]
+    run.step = int(saved["step"])
+    run.cost["cpu_s"] = float(saved["cost_cpu_s"])
+    run.cost["wall_s"] = float(saved["cost_wall_s"])
+
+
+def datasets(run: Run) -> dict:
+    """The artifact's datasets {name: (array, units, description)}."""
+    s, a, eq = run.system, run.arrays, run.eq
+    n = run.n_steps
+    t = np.arange(n) * run.dt
+    out = {"time_s": (t, "s", "time of each recorded step (every step, no decimation)")}
+    units = {"F1": "N", "F2": "N", "F3": "N", "traction_bound": "N", "tangential_force": "N",
+             "xi1": "1", "xi2": "1", "spin": "1/m", "slip_fraction": "1",
+             "contact_loss": "1", "iterations": "1"}
+    desc = {"F1": "longitudinal contact force on the wheel, contact frame x1",
+            "F2": "lateral contact force on the wheel, contact frame x2 (the paper's Fig. 5/7)",
+            "F3": "normal contact force, Hertz incremental (Eq. 25-28)",
+            "traction_bound": "mu F3", "tangential_force": "|F_t| = sqrt(F1^2 + F2^2)",
+            "xi1": "longitudinal creepage (Eq. 29)", "xi2": "lateral creepage (Eq. 30)",
+            "spin": "spin creepage, held at its quasi-static value (Eq. 31)",
+            "slip_fraction": "fraction of the contact elements in slip",
+            "contact_loss": "1 while the wheel is separated from the rail",
+            "iterations": "Gauss-Seidel sweeps of the tangential solve"}
+    for si, c in enumerate(s.contacts):
+        for j, name in enumerate(L.REC_NAMES):
+            out[f"{c.side}/{name}"] = (a["rec"][:, si, j].copy(), units[name], desc[name])
+        out[f"{c.side}/contact_frame"] = (c.frame, "1", "rows x1, x2, x3 (trajectory frame)")
+        out[f"{c.side}/wheel_contact_s"] = (np.array(c.wheel_s), "m", "wheel profile s")
+        out[f"{c.side}/wheel_contact_theta"] = (np.array(c.wheel_theta), "rad",
+                                                "angle of the contact on the wheel (0: bottom)")
+        out[f"{c.side}/rail_contact_section_yz"] = (np.array(c.rail_section_yz), "m",
+                                                    "contact in the rail section (y_s, z_s)")
+        out[f"{c.side}/rail_contact_inset"] = (np.array(c.rail_inset), "m",
+                                               "distance the rail contact point was moved into "
+                                               "the section mesh (curved-boundary tolerance)")
+        out[f"{c.side}/hertz_constant"] = (np.array(c.K_H), "N/m^1.5", "K_H of Eq. (26)")
+        out[f"{c.side}/approach_bar"] = (np.array(c.delta_bar), "m", "quasi-static approach")
+        out[f"{c.side}/creepage_bar"] = (c.xi_bar, "1, 1, 1/m", "quasi-static xi1, xi2, spin")
+        out[f"{c.side}/force_start"] = (eq.contact_forces[si], "N",
+                                        "F1, F2, F3 of this model at t = 0")
+        out[f"{c.side}/force_curving"] = (c.curving_forces, "N",
+                                          "F1, F2, F3 of the curving state (steady law)")
+        g = c.grid
+        out[f"patch/{c.side}/x1"] = (np.asarray(g.x1), "m", "element centres along x1")
+        out[f"patch/{c.side}/x2"] = (np.asarray(g.x2), "m", "element centres along x2")
+        if run.options["patch_n"] > 0:
+            sl = (slice(None), si, slice(0, g.n1), slice(0, g.n2))
+            out[f"patch/{c.side}/traction"] = (
+                np.stack([a["pq"][:, si, 0, :g.n1, :g.n2], a["pq"][:, si, 1, :g.n1, :g.n2]],
+                         axis=1), "Pa", "tangential traction q1, q2 on the wheel [snap, 2, x1, x2]")
+            out[f"patch/{c.side}/status"] = (a["pstat"][sl], "1",
+                                             "0 outside, 1 adhesion, 2 slip")
+            out[f"patch/{c.side}/pressure"] = (a["pp"][sl], "Pa", "Hertzian pressure")
+    if run.options["patch_n"] > 0:
+        k0, ev, npch = run.options["patch_k0"], run.options["patch_every"], run.options["patch_n"]
+        out["patch/time_s"] = ((k0 + ev * np.arange(npch)) * run.dt, "s", "snapshot times")
+    out["wheelset/rigid_motion"] = (a["rec_rigid"], "m, m, m, rad, rad, rad",
+                                    "rigid-body motion from the start: x, y, z, roll, yaw, spin")
+    out["energy/modal"] = (a["rec_energy"], "J/kg-modal",
+                           "modal energy 0.5(v^2 + w^2 dq^2) about the start, families: "
+                           + ", ".join(WHEEL_FAMILIES) + ", rail inner, rail outer")
+    k0 = run.options["rec_q_k0"]
+    out["modal/time_s"] = (t[k0:], "s", "times of the recorded wheelset modal coordinates")
+    out["modal/wheelset_q"] = (a["rec_q"], "kg^0.5 m", "wheelset modal coordinates")
+    out["equilibrium/q_bar"] = (eq.q_bar, "kg^0.5 m", "wheelset static deflection at t = 0")
+    out["equilibrium/axlebox_force"] = (eq.axlebox_force, "N",
+                                        "corrected axlebox forces [inner, outer] x XYZ")
+    out["equilibrium/axlebox_correction"] = (eq.axlebox_correction, "N",
+                                             "minimum-norm correction of the axlebox forces")
+    out["equilibrium/unmodelled_mass_force"] = (
+        eq.unmodelled_mass_force, "N", "per journal: weight and centrifugal force of the "
+        "vehicle's wheelset mass not in the FE body (axleboxes, bearings)")
+    out["equilibrium/axle_torque"] = (np.array(eq.axle_torque), "N m",
+                                      "constant torque about the axle closing the spin row")
+    out["equilibrium/rigid_residual_before"] = (eq.rigid_residual_before, "N kg^-0.5",
+                                                "rigid-row residual before the correction")
+    out["equilibrium/tangential_startup_steps"] = (eq.tangential_steps, "1",
+                                                   "frozen-input steps to stationary traction")
+    out["equilibrium/fe_mass"] = (np.array(s.mass_fe), "kg", "FE wheelset mass")
+    return out
