@@ -218,10 +218,7 @@ def _linear_state_matrix(system, cpar):
 
 
 def _linear_run(system, full, opts, axle_load, dt, t_end, v0):
-    # Kalker's linear law is far above the friction bound at the quasi-static creepages: its
-    # equilibrium needs large axlebox corrections, irrelevant for this linear check
-    o = dict(opts, contact_model="linear", patch_window_s=0.0,
-             max_axlebox_correction_fraction=10.0)
+    o = dict(opts, contact_model="linear", patch_window_s=0.0)
     run = dsim.prepare(system, dt=dt, duration=t_end, options=o, axle_load=axle_load)
     A = _linear_state_matrix(system, run.arrays["cpar"])
     n = A.shape[0] // 2

@@ -21,9 +21,9 @@ The contact forces f_n are evaluated once per step from x_n and the velocity at 
 by second-order extrapolation, v_n ≈ (3 v_{n−½} − v_{n−3/2})/2: Hertz from the approach
 (Eq. 25–28), creepages (Eq. 29–30, spin Eq. 31 frozen) and Kalker's non-steady step with the
 shift V·Δt (:func:`railsqueal.contact.kalker.nonsteady_step`), which treats the stiff creep
-"damper" implicitly inside the patch. Optionally the contact is linearised (Hertz tangent and
-Kalker's linear creep law) for the verification against the exact solution of the linear
-system.
+"damper" implicitly inside the patch. Optionally the contact is linearised about the start
+(Hertz tangent; Kalker's linear creep law for the creepage increments about the start forces,
+spin frozen) for the verification against the exact solution of the linear system.
 """
 
 from __future__ import annotations
@@ -156,8 +156,9 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
             slipfrac = 0.0
             if model == MODEL_LINEAR:
                 F3 = cpar[s, C_KH] * cpar[s, C_DELTA] ** 1.5 + cpar[s, C_LIN_K] * ddelta
-                F1 = -cpar[s, C_LIN_C11] * xi1
-                F2 = -cpar[s, C_LIN_C22] * xi2 - cpar[s, C_LIN_C23] * phi_sp
+                # Kalker's linear law for the increment about the model's own start forces
+                F1 = cpar[s, C_F1_FROZEN] - cpar[s, C_LIN_C11] * (xi1 - cpar[s, C_XI1])
+                F2 = cpar[s, C_F2_FROZEN] - cpar[s, C_LIN_C22] * (xi2 - cpar[s, C_XI2])
             elif model == MODEL_FROZEN:
                 F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot) if dtot > 0.0 else 0.0
                 F1 = cpar[s, C_F1_FROZEN]

@@ -111,7 +111,6 @@ def prepare(system: CoupledSystem, *, dt: float, duration: float, options: dict,
     if model_name not in _MODELS:
         raise ValueError(f"dynamics.contact_model: value {model_name!r}; expected one of "
                          f"{sorted(_MODELS)}")
-    model = _MODELS[model_name]
     n_steps = int(round(duration / dt))
     if n_steps < 1:
         raise ValueError(f"discretisation.duration_s = {duration} with time_step_s = {dt}: "
@@ -125,17 +124,30 @@ def prepare(system: CoupledSystem, *, dt: float, duration: float, options: dict,
             f"ω_max = {w_max:.4g} rad/s ({w_max / (2 * math.pi):.0f} Hz): use "
             f"time_step_s ≤ {limit / w_max:.3g} s")
     states, forces, steps = start_tangential(system, dt, *_solver_settings(options))
-    if model == L.MODEL_LINEAR:
-        for s, c in enumerate(system.contacts):
-            c11, c22, c23 = _linear_creep(system, c)
-            forces[s, 0] = -c11 * c.xi_bar[0]
-            forces[s, 1] = -c22 * c.xi_bar[1] - c23 * c.xi_bar[2]
     eq = solve_equilibrium(system, forces, axle_load=axle_load,
                            max_correction_fraction=float(
                                options.get("max_axlebox_correction_fraction", 0.01)))
     eq.tangential_steps = steps
-    return build_run(system, dt=dt, duration=duration, options=options, eq=eq, states=states,
-                     omega_max=w_max)
+    run = build_run(system, dt=dt, duration=duration, options=options, eq=eq, states=states,
+                    omega_max=w_max)
+    apply_start_impulse(run, float(options.get("start_impulse_n_s", 0.0)),
+                        options.get("start_impulse_wheel", "inner"),
+                        options.get("start_impulse_direction", "lateral"))
+    return run
+
+
+def apply_start_impulse(run: Run, impulse: float, wheel: str, direction: str) -> None:
+    """An impulse J on the wheel at t = 0 at one contact along one contact axis: the wheelset's
+    modal velocities jump by Φ_cᵀ J x_i (unit modal masses). Both half-step velocities take
+    the jump (an impulse just before t = 0)."""
+    run.options["start_impulse"] = (impulse, wheel, direction)
+    if impulse == 0.0:
+        return
+    axis = {"longitudinal": 0, "lateral": 1, "normal": 2}[direction]
+    c = next(c for c in run.system.contacts if c.side == wheel)
+    dv = c.phi_w.T @ (impulse * c.frame[axis])
+    run.arrays["vq"] += dv
+    run.arrays["vq_old"] += dv
 
 
 def _solver_settings(options) -> tuple[float, int]:
@@ -385,4 +397,8 @@ def datasets(run: Run) -> dict:
     out["equilibrium/tangential_startup_steps"] = (eq.tangential_steps, "1",
                                                    "frozen-input steps to stationary traction")
     out["equilibrium/fe_mass"] = (np.array(s.mass_fe), "kg", "FE wheelset mass")
+    J, wheel, direction = run.options.get("start_impulse", (0.0, "inner", "lateral"))
+    out["equilibrium/start_impulse"] = (np.array(J), "N s",
+                                        f"impulse on the {wheel} wheel at t = 0 along its "
+                                        f"{direction} contact axis (0: none)")
     return out
