@@ -71,6 +71,7 @@ def _dynamics_loop() -> tuple[float, ...]:
         convective_creepage=True, friction=0.4, E_star=2.3e11, G=8.1e10, nu=0.3, nw=nw,
         omega2_w=w2, C_w=np.diag([0.0, 20.0, 40.0]), K_w=np.diag(w2),
         f_body_w=np.zeros(nw), rigid=np.array([True, False, False]),
+        order_w=np.array([0, 0, 1]),
         family_w=np.array([0, 1, 2]), mass_fe=1000.0, mass_vehicle=1000.0,
         axlebox_phi=np.zeros((2, 3, nw)), axlebox_force=np.zeros((2, 3)),
         body_force_per_mass=np.zeros(3), rigid_translation=np.zeros((nw, 3)), nr=nr,

@@ -11,8 +11,10 @@ averaged (trapezoidal):
 
 with h = Δt/2, i.e. v_{n+½} = P v_{n−½} − (LK) x_n + L f_body + (LΦ_cᵀ) F_c, with
 P = (I + hC)⁻¹(I − hC), L = Δt (I + hC)⁻¹, LK, L f_body and L Φ_cᵀ (the contact forces
-have three components per contact) precomputed (dense for the wheelset, block by block for
-the rails, whose matrices are block-diagonal by |k|). Second order; for C skew (gyroscopic,
+have three components per contact) precomputed, block by block: the rails' matrices are
+block-diagonal by |k|; the wheelset's are block-diagonal by the order n but for the
+frame-rotation terms B and ΩE (n ± 1, ∝ V/R ≤ 0.1 rad/s), which are taken explicitly with the
+extrapolated velocity (still second order). Second order; for C skew (gyroscopic,
 moving-frame terms) P is a Cayley transform (no numerical energy growth), for dissipative C
 a contraction. The undamped stability limit is Δt·ω_max < 2 with ω_max the highest
 frequency of the system including the contact stiffnesses (checked before the loop).
@@ -29,9 +31,11 @@ spin frozen) for the verification against the exact solution of the linear syste
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numba
 import numpy as np
+import scipy.sparse as sp
 
 from railsqueal.contact.kalker import OUT_F1, OUT_F2, OUT_ITER, OUT_SLIPFRAC, nonsteady_step
 
@@ -50,19 +54,52 @@ MODEL_KALKER, MODEL_LINEAR, MODEL_FROZEN = 0, 1, 2
 OK, SOLVER_NOT_CONVERGED, GRID_TOO_SMALL, NON_FINITE = 0, 1, 2, 3
 
 
+#: the wheelset's step operators: dense blocks by circumferential order n over the permuted
+#: mode list ``idx`` (block b = idx[ptr[b]:ptr[b+1]], matrices flattened row-major from off[b]),
+#: and the cross-order terms (B, ΩE: frame rotation, V/R ≤ 0.1 rad/s) in CSR, explicit
+WheelStep = namedtuple("WheelStep", ["ptr", "idx", "off", "P", "LK", "L", "cx_ptr", "cx_col",
+                                     "cx_val", "kx_ptr", "kx_col", "kx_val"])
+
+
 @numba.njit(cache=True, fastmath=True)
-def _wheelset_update(Pw, LKw, cw, LPhi, fc, q, v, work):
-    """v ← P v − (LK) q + L f0 + Σ_s (LΦ_sᵀ) F_s (dense; L f0 and LΦᵀ precomputed)."""
+def _wheelset_update(ws, cw, LPhi, fc, q, v, v_old, g, work):
+    """v ← P v − (LK) q + L f0 + Σ_s (LΦ_sᵀ) F_s + L g, g = −(C_x v_k + K_x q) with the
+    cross-order terms explicit (v_k extrapolated to t_k); P, LK, L block-diagonal by order n.
+    ``work`` (3·nw): v, q, g gathered in block order, so the block products run contiguously."""
     n = q.size
     for i in range(n):
-        acc = cw[i]
-        for j in range(n):
-            acc += Pw[i, j] * v[j] - LKw[i, j] * q[j]
-        for s in range(2):
-            acc += LPhi[s, i, 0] * fc[s, 0] + LPhi[s, i, 1] * fc[s, 1] + LPhi[s, i, 2] * fc[s, 2]
-        work[i] = acc
-    for i in range(n):
-        v[i] = work[i]
+        acc = 0.0
+        for k in range(numba.uint64(ws.cx_ptr[i]), numba.uint64(ws.cx_ptr[i + 1])):
+            j = numba.uint64(ws.cx_col[k])
+            acc += ws.cx_val[k] * (1.5 * v[j] - 0.5 * v_old[j])
+        for k in range(numba.uint64(ws.kx_ptr[i]), numba.uint64(ws.kx_ptr[i + 1])):
+            acc += ws.kx_val[k] * q[numba.uint64(ws.kx_col[k])]
+        g[i] = -acc
+    for a in range(n):
+        i = numba.uint64(ws.idx[a])
+        work[a] = v[i]
+        work[n + a] = q[i]
+        work[2 * n + a] = g[i]
+    nb = ws.ptr.size - 1
+    for b in range(nb):
+        i0 = ws.ptr[b]
+        m = ws.ptr[b + 1] - i0
+        o = ws.off[b]
+        for a in range(m):
+            i = ws.idx[i0 + a]
+            acc = cw[i]
+            for s in range(2):
+                acc += (LPhi[s, i, 0] * fc[s, 0] + LPhi[s, i, 1] * fc[s, 1]
+                        + LPhi[s, i, 2] * fc[s, 2])
+            # unsigned indices: no negative-index wrap-around test, so LLVM vectorises
+            r = numba.uint64(o + a * m)
+            u0 = numba.uint64(i0)
+            u1 = numba.uint64(n + i0)
+            u2 = numba.uint64(2 * n + i0)
+            for c in range(numba.uint64(m)):
+                acc += (ws.P[r + c] * work[u0 + c] - ws.LK[r + c] * work[u1 + c]
+                        + ws.L[r + c] * work[u2 + c])
+            v[i] = acc
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -74,10 +111,12 @@ def _rail_update(bptr, boff, Pf, LKf, Lth, F, p, v, work):
         i0 = bptr[b]
         n = bptr[b + 1] - i0
         o = boff[b]
+        u0 = numba.uint64(i0)
         for i in range(n):
             acc = -(Lth[i0 + i, 0] * F[0] + Lth[i0 + i, 1] * F[1] + Lth[i0 + i, 2] * F[2])
-            for j in range(n):
-                acc += Pf[o + i * n + j] * v[i0 + j] - LKf[o + i * n + j] * p[i0 + j]
+            r = numba.uint64(o + i * n)
+            for j in range(numba.uint64(n)):
+                acc += Pf[r + j] * v[u0 + j] - LKf[r + j] * p[u0 + j]
             work[i] = acc
         for i in range(n):
             v[i0 + i] = work[i]
@@ -113,9 +152,9 @@ def contact_kinematics(k, phi_w, dphi_w, th_r, dth_r, spin, speed, q, vq, p, vp)
 
 @numba.njit(cache=True)
 def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
-              Pw, LKw, cw, LPhi, bptr, boff, Pr, LKr, Lth,
+              wstep, cw, LPhi, bptr, boff, Pr, LKr, Lth,
               phi_w, dphi_w, th_r, dth_r, frame, cpar, ref, st0, st1,
-              q, vq, vq_old, p, vp, vp_old, fc, work_w, work_r,
+              q, vq, vq_old, p, vp, vp_old, fc, work_w, work_g, work_v, work_r,
               rec, rec_q, rec_q_k0, rec_rigid, rigid_map, rec_energy, fam, omega2_w, omega2_r,
               q_bar, p_bar, patch_k0, patch_every, patch_n, pq, pstat, pp):
     """Advance steps k0 … k1−1 (step k records the state at t_k, then advances to t_{k+1}).
@@ -236,8 +275,10 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
         # structural update: v_{k+1/2} of every subsystem first, then x_{k+1}; a non-finite
         # velocity leaves the state at t_k untouched (the last good state)
         for i in range(nw):
-            vq_old[i] = vq[i]
-        _wheelset_update(Pw, LKw, cw, LPhi, fc, q, vq, work_w)
+            work_w[i] = vq[i]
+        _wheelset_update(wstep, cw, LPhi, fc, q, vq, vq_old, work_g, work_v)
+        for i in range(nw):
+            vq_old[i] = work_w[i]
         for s in range(2):
             for i in range(nr):
                 vp_old[s, i] = vp[s, i]
@@ -266,12 +307,15 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
 
 
 @numba.njit(cache=True)
-def structural_only(nsteps, dt, Pw, LKw, cw, LPhi, bptr, boff, Pr, LKr, Lth, q, vq, p, vp, fc,
-                    work_w, work_r):
+def structural_only(nsteps, dt, wstep, cw, LPhi, bptr, boff, Pr, LKr, Lth, q, vq, vq_old, p, vp,
+                    fc, work_w, work_g, work_v, work_r):
     """The structural part of the loop alone (for the per-step cost split)."""
     for _ in range(nsteps):
-        _wheelset_update(Pw, LKw, cw, LPhi, fc, q, vq, work_w)
         for i in range(q.size):
+            work_w[i] = vq[i]
+        _wheelset_update(wstep, cw, LPhi, fc, q, vq, vq_old, work_g, work_v)
+        for i in range(q.size):
+            vq_old[i] = work_w[i]
             q[i] += dt * vq[i]
         for s in range(2):
             _rail_update(bptr, boff, Pr, LKr, Lth[s], fc[s], p[s], vp[s], work_r)
@@ -310,3 +354,32 @@ def rail_step_blocks(C_r, K_r, block_ptr, dt: float):
             raise ValueError("rail modal matrices are not block-diagonal by |k| (block_ptr)")
     return (np.concatenate(P_list), np.concatenate(L_list), np.concatenate(K_list),
             np.asarray(offs, dtype=np.int64))
+
+
+def wheelset_step(C: np.ndarray, K: np.ndarray, order_n: np.ndarray, dt: float):
+    """(WheelStep, L as a dense matrix) for the wheelset: the parts of C and K within one
+    circumferential order n implicit (blocks), the cross-order parts (B and ΩE of Eq. 2, which
+    couple n with n ± 1 and scale with the yaw rate V/R) explicit."""
+    order_n = np.asarray(order_n)
+    same = order_n[:, None] == order_n[None, :]
+    idx = np.argsort(order_n, kind="stable").astype(np.int64)
+    counts = np.bincount(order_n)
+    ptr = np.concatenate([[0], np.cumsum(counts[counts > 0])]).astype(np.int64)
+    P_l, LK_l, L_l, off = [], [], [], [0]
+    L_full = np.zeros_like(C)
+    for b in range(ptr.size - 1):
+        sel = idx[ptr[b]:ptr[b + 1]]
+        Pb, Lb, LKb = step_matrices(C[np.ix_(sel, sel)], K[np.ix_(sel, sel)], dt)
+        P_l.append(Pb.ravel())
+        LK_l.append(LKb.ravel())
+        L_l.append(Lb.ravel())
+        off.append(off[-1] + Pb.size)
+        L_full[np.ix_(sel, sel)] = Lb
+    cx = sp.csr_matrix(np.where(same, 0.0, C))
+    kx = sp.csr_matrix(np.where(same, 0.0, K))
+    ws = WheelStep(ptr=ptr, idx=idx, off=np.asarray(off, dtype=np.int64),
+                   P=np.concatenate(P_l), LK=np.concatenate(LK_l), L=np.concatenate(L_l),
+                   cx_ptr=cx.indptr.astype(np.int64), cx_col=cx.indices.astype(np.int64),
+                   cx_val=cx.data.astype(float), kx_ptr=kx.indptr.astype(np.int64),
+                   kx_col=kx.indices.astype(np.int64), kx_val=kx.data.astype(float))
+    return ws, L_full

@@ -164,7 +164,7 @@ def build_run(system: CoupledSystem, *, dt: float, duration: float, options: dic
     n_steps = int(round(duration / dt))
     forces = eq.contact_forces
     nw, nr = system.nw, system.nr
-    Pw, Lw, LKw = L.step_matrices(system.C_w, system.K_w, dt)
+    wstep, Lw = L.wheelset_step(system.C_w, system.K_w, system.order_w, dt)
     Pr, Lr, LKr, boff = L.rail_step_blocks(system.C_r, system.K_r, system.block_ptr, dt)
     # L θ_cᵀ per rail (block-diagonal L applied to the three contact columns)
     Lth = np.zeros((2, nr, 3))
@@ -199,7 +199,7 @@ def build_run(system: CoupledSystem, *, dt: float, duration: float, options: dic
     n2 = max(c.grid.n2 for c in system.contacts)
     # both patches in one recorder array, each in the leading corner of the larger grid
     arr = dict(
-        Pw=Pw, LKw=LKw, cw=Lw @ eq.f0_w,
+        wstep=wstep, cw=Lw @ eq.f0_w,
         LPhi=np.stack([Lw @ c.phi_w.T for c in system.contacts]),
         bptr=system.block_ptr.copy(), boff=boff, Pr=Pr, LKr=LKr, Lth=Lth,
         phi_w=np.stack([c.phi_w for c in system.contacts]),
@@ -209,7 +209,8 @@ def build_run(system: CoupledSystem, *, dt: float, duration: float, options: dic
         frame=np.stack([c.frame for c in system.contacts]), cpar=cpar, ref=eq.ref.copy(),
         q=eq.q_bar.copy(), vq=np.zeros(nw), vq_old=np.zeros(nw), p=eq.p_bar.copy(),
         vp=np.zeros((2, nr)), vp_old=np.zeros((2, nr)), fc=np.zeros((2, 3)),
-        work_w=np.zeros(nw), work_r=np.zeros(max(nr, 2 * maxb)),
+        work_w=np.zeros(nw), work_g=np.zeros(nw), work_v=np.zeros(3 * nw),
+        work_r=np.zeros(max(nr, 2 * maxb)),
         rec=np.zeros((n_steps, 2, L.N_REC)), rec_q=np.zeros((n_q, nw)),
         rec_rigid=np.zeros((n_steps, 6)), rigid_map=_rigid_map(system),
         rec_energy=np.zeros((n_steps, len(WHEEL_FAMILIES) + 2)),
@@ -231,11 +232,11 @@ def _chunk(run: Run, k1: int) -> tuple[int, int]:
     o = run.options
     return L.run_chunk(
         run.step, k1, run.dt, s.speed, s.spin, run.model, o["tol"], o["maxit"],
-        a["Pw"], a["LKw"], a["cw"], a["LPhi"], a["bptr"], a["boff"], a["Pr"], a["LKr"],
+        a["wstep"], a["cw"], a["LPhi"], a["bptr"], a["boff"], a["Pr"], a["LKr"],
         a["Lth"], a["phi_w"], a["dphi_w"], a["th_r"], a["dth_r"], a["frame"], a["cpar"],
         a["ref"], run.states[0], run.states[1],
         a["q"], a["vq"], a["vq_old"], a["p"], a["vp"], a["vp_old"], a["fc"],
-        a["work_w"], a["work_r"],
+        a["work_w"], a["work_g"], a["work_v"], a["work_r"],
         a["rec"], a["rec_q"], o["rec_q_k0"], a["rec_rigid"], a["rigid_map"], a["rec_energy"],
         a["fam"], a["omega2_w"], a["omega2_r"], a["q_bar"], a["p_bar"],
         o["patch_k0"], o["patch_every"], o["patch_n"], a["pq"], a["pstat"], a["pp"])
@@ -284,10 +285,11 @@ def run(run: Run, *, checkpoint=None, log=sys.stderr) -> Run:
 def structural_cost_per_step(run: Run, nsteps: int = 2000) -> float:
     """CPU seconds per step of the structural part alone (on copies of the state)."""
     a = run.arrays
-    q, vq, p, vp = a["q"].copy(), a["vq"].copy(), a["p"].copy(), a["vp"].copy()
-    args = (run.dt, a["Pw"], a["LKw"], a["cw"], a["LPhi"], a["bptr"], a["boff"], a["Pr"],
-            a["LKr"], a["Lth"], q, vq, p, vp, a["fc"].copy(), a["work_w"].copy(),
-            a["work_r"].copy())
+    q, vq, vq_old = a["q"].copy(), a["vq"].copy(), a["vq_old"].copy()
+    p, vp = a["p"].copy(), a["vp"].copy()
+    args = (run.dt, a["wstep"], a["cw"], a["LPhi"], a["bptr"], a["boff"], a["Pr"],
+            a["LKr"], a["Lth"], q, vq, vq_old, p, vp, a["fc"].copy(), a["work_w"].copy(),
+            a["work_g"].copy(), a["work_v"].copy(), a["work_r"].copy())
     L.structural_only(10, *args)
     t0 = time.process_time()
     L.structural_only(nsteps, *args)

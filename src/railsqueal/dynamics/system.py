@@ -100,6 +100,7 @@ class CoupledSystem:
     K_w: np.ndarray  #: dense (nw, nw) stiffness matrix
     f_body_w: np.ndarray  #: α + Ωβ + Ω²γ + Q_g (nw,)
     rigid: np.ndarray  #: bool (nw,)
+    order_w: np.ndarray  #: circumferential order n of each mode (blocks of A, D, K)
     family_w: np.ndarray  #: int (nw,) index into WHEEL_FAMILIES
     mass_fe: float  #: FE wheelset mass, kg
     mass_vehicle: float  #: the curving vehicle's wheelset mass, kg
@@ -288,6 +289,7 @@ def assemble(ws: dict, rail: dict, curving: dict, *, sim: dict, options: dict,
         sim_id=str(sim["id"]), speed=speed, radius=radius, spin=spin, rotating=rotating,
         convective_creepage=conv, friction=mu, E_star=E_star, G=G, nu=nu_c, nw=nw,
         omega2_w=omega2, C_w=C_w, K_w=K_w, f_body_w=f_body, rigid=rigid,
+        order_w=np.asarray(n_ord, dtype=np.int64),
         family_w=wheelset_families(ws), mass_fe=m_fe,
         mass_vehicle=float(options.get("vehicle_wheelset_mass_kg", m_fe)),
         axlebox_phi=axlebox_phi, axlebox_force=boxes, body_force_per_mass=b,
