@@ -13,7 +13,7 @@ export PATH := $(abspath $(BIN)):$(PATH)
 .PHONY: help install run dry-run test validate test-slurm lint bench clean-results
 
 help:
-	@echo "make run         build the venv if needed, then snakemake --cores $(CORES) (config/config.yaml)"
+	@echo "make run         build the venv if needed, then snakemake --cores $(CORES) (config/config.yaml) and the report"
 	@echo "make test        build the venv if needed, then the test suite (fast checks)"
 	@echo "make validate    slow physics validation tests"
 	@echo "make test-slurm  the workflow through a real single-node SLURM"
@@ -30,6 +30,8 @@ install: $(STAMP)
 
 run: $(STAMP)
 	$(BIN)/snakemake --cores $(CORES)
+	$(BIN)/snakemake --report results/report.html
+	@echo "railsqueal: results in results/, the report with every table and figure: results/report.html"
 
 dry-run: $(STAMP)
 	$(BIN)/snakemake --cores $(CORES) --dry-run

@@ -96,11 +96,12 @@ set-resources:
     runtime: 10
     mem_mb: 1000
   simulate:
-    # NOT YET MEASURED at config.yaml: about 1 h wall per simulation (1 s at 5 us, 200 000
-    # steps; the lead's estimate), so 600 min and 4000 MB until a full run is measured.
-    # test.yaml (10 ms, 1000 steps), 2026-12-16, load 6 on 2 cores: 191 s wall, 96 s CPU,
-    # 490 MB max RSS (numba cache warm)
-    runtime: 600
+    # measured, config.yaml, Simulation I (1 s at 5 us, 200 000 steps), 2026-12-16, 2-core
+    # VM at load 3-6: 22 min 20 s wall (7 min of it numba compilation after a source change,
+    # 45 % CPU share), 513 s loop CPU, 748 MB max RSS (/usr/bin/time -v). A squealing run
+    # costs up to ~2.5x the loop CPU of this stationary one (docs/benchmarks.md).
+    # test.yaml (10 ms, 1000 steps), load 6: 191 s wall, 96 s CPU, 490 MB.
+    runtime: 240
     mem_mb: 4000
   spectrum:
     # test.yaml (2026-12-16, load 6 on 2 cores): 8.3 s wall, 4.0 s CPU, 285 MB max RSS;
