@@ -324,8 +324,6 @@ def run_simulate(
         "grid_outer": [system.contacts[1].grid.n1, system.contacts[1].grid.n2],
         "omega_max_rad_s": run.options["omega_max"],
     }
-    import json
-
     attrs = {"simulation": sim_id, "time_step_s": run.dt, "speed_m_s": system.speed,
              "angular_velocity_rad_s": system.spin, "friction": system.friction,
              "radius_m": system.radius, "rotating_wheelset": int(system.rotating),

@@ -4,6 +4,7 @@ from the artifacts of the shared pipeline run (tests/conftest.py ``pipeline_work
 from __future__ import annotations
 
 import copy
+import dataclasses
 
 import pytest
 
@@ -43,3 +44,19 @@ def system_I(pipeline_workdir):
 @pytest.fixture(scope="module")
 def system_builder():
     return build_system
+
+
+def truncate_rail(system, n_blocks):
+    """The same system with the rails cut to their first ``n_blocks`` |k| blocks (small
+    enough for dense checks: matrix exponential, receptances)."""
+    nr = int(system.block_ptr[n_blocks])
+    contacts = tuple(dataclasses.replace(c, theta_r=c.theta_r[:, :nr],
+                                         dtheta_r=c.dtheta_r[:, :nr]) for c in system.contacts)
+    return dataclasses.replace(system, nr=nr, omega2_r=system.omega2_r[:nr],
+                               C_r=system.C_r[:nr, :nr], K_r=system.K_r[:nr, :nr],
+                               block_ptr=system.block_ptr[:n_blocks + 1], contacts=contacts)
+
+
+@pytest.fixture(scope="module")
+def rail_truncator():
+    return truncate_rail

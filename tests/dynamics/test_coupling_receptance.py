@@ -93,16 +93,6 @@ def _damped_restrained(system, zeta_min=ZETA_MIN, f_restrain=F_RESTRAIN_HZ,
     return dataclasses.replace(system, C_w=C_w, K_w=K_w, C_r=C_r)
 
 
-def _truncated(system, n_blocks):
-    """The rail cut to its first ``n_blocks`` |k| blocks (as in test_simulate)."""
-    nr = int(system.block_ptr[n_blocks])
-    contacts = tuple(dataclasses.replace(c, theta_r=c.theta_r[:, :nr],
-                                         dtheta_r=c.dtheta_r[:, :nr]) for c in system.contacts)
-    return dataclasses.replace(system, nr=nr, omega2_r=system.omega2_r[:nr],
-                               C_r=system.C_r[:nr, :nr], K_r=system.K_r[:nr, :nr],
-                               block_ptr=system.block_ptr[:n_blocks + 1], contacts=contacts)
-
-
 # ----------------------------------------------------------------------------- the loop
 
 
@@ -321,9 +311,9 @@ def _report(name, r):
 
 
 @pytest.fixture(scope="module")
-def damped_I(system_I):
+def damped_I(system_I, rail_truncator):
     system, full, opts, axle_load = system_I
-    return _truncated(_damped_restrained(system), N_RAIL_BLOCKS), opts, axle_load
+    return rail_truncator(_damped_restrained(system), N_RAIL_BLOCKS), opts, axle_load
 
 
 def _max_error(r, s, i):

@@ -8,7 +8,6 @@ moves), and bit-identical restarts.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 import signal
@@ -168,16 +167,6 @@ def test_assembled_contact_points_equal_the_curving_positions(pipeline_workdir, 
 # ----------------------------------------------------------------------------- integrator
 
 
-def _truncated(system, n_blocks=4):
-    """The same system with the rail cut to its first |k| blocks (small enough for expm)."""
-    nr = int(system.block_ptr[n_blocks])
-    contacts = tuple(dataclasses.replace(c, theta_r=c.theta_r[:, :nr],
-                                         dtheta_r=c.dtheta_r[:, :nr]) for c in system.contacts)
-    return dataclasses.replace(system, nr=nr, omega2_r=system.omega2_r[:nr],
-                               C_r=system.C_r[:nr, :nr], K_r=system.K_r[:nr, :nr],
-                               block_ptr=system.block_ptr[:n_blocks + 1], contacts=contacts)
-
-
 def _linear_state_matrix(system, cpar):
     """Continuous state matrix of the perturbation (y, v) with the linearised contact."""
     nw, nr = system.nw, system.nr
@@ -234,12 +223,13 @@ def _linear_run(system, full, opts, axle_load, dt, t_end, v0):
     return y, A
 
 
-def test_integrator_matches_the_exact_linear_solution_with_second_order(system_I):
+def test_integrator_matches_the_exact_linear_solution_with_second_order(system_I,
+                                                                       rail_truncator):
     """With Hertz linearised and Kalker's linear creep law, the response to a lateral impulse
     at the inner contact equals the matrix-exponential solution of the same linear system,
     and the error falls like dt² (observed order 2 ± 0.3)."""
     system, full, opts, axle_load = system_I
-    small = _truncated(system)
+    small = rail_truncator(system, 4)
     n = small.nw + 2 * small.nr
     v0 = np.zeros(n)
     v0[:small.nw] = small.contacts[0].phi_w.T @ np.array([0.0, 0.02, 0.0])  # 0.02 N s

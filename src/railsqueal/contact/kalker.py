@@ -481,6 +481,25 @@ def _set_pressure(st, F3, a, b, mu):
 
 
 @numba.njit(cache=True)
+def _warm_scan(st, ilo, ihi):
+    """For the warm start of both non-steady solvers: whether the contact set is that of the
+    previous step (and u = A q' is valid), the largest extrapolation increment |q' − q''| over
+    the elements in contact in both previous steps, and max|q'|."""
+    same_set = (st.rows[4] == 1 and st.rows[0] == st.rows[2] and st.rows[1] == st.rows[3])
+    dext = 0.0
+    qmax = 0.0
+    for i in range(ilo, ihi):
+        if st.jlo[i] != st.pjlo[i] or st.jhi[i] != st.pjhi[i]:
+            same_set = False
+        for j in range(st.jlo[i], st.jhi[i]):
+            qmax = max(qmax, abs(st.qp1[i, j]), abs(st.qp2[i, j]))
+            if st.qpp1[i, j] != 0.0 or st.qpp2[i, j] != 0.0:
+                dext = max(dext, abs(st.qp1[i, j] - st.qpp1[i, j]),
+                           abs(st.qp2[i, j] - st.qpp2[i, j]))
+    return same_set, dext, qmax
+
+
+@numba.njit(cache=True)
 def _transient_core(st, c1, c2, rot, rigid_scale, tol, maxit, extrapolate):
     """Shared part of the shift and non-steady steps once h = u'(shifted) is in st.h."""
     n1, n2 = st.p.shape
@@ -493,17 +512,7 @@ def _transient_core(st, c1, c2, rot, rigid_scale, tol, maxit, extrapolate):
     # increment is below 10·tol·max|q| it is not applied; then, if the contact set and all
     # start values are unchanged, u = A q' from the last solve is reused (no product; a full
     # product is still made every _REFRESH steps against rounding drift).
-    same_set = (st.rows[4] == 1 and st.rows[0] == st.rows[2] and st.rows[1] == st.rows[3])
-    dext = 0.0
-    qmax = 0.0
-    for i in range(ilo, ihi):
-        if st.jlo[i] != st.pjlo[i] or st.jhi[i] != st.pjhi[i]:
-            same_set = False
-        for j in range(st.jlo[i], st.jhi[i]):
-            qmax = max(qmax, abs(st.qp1[i, j]), abs(st.qp2[i, j]))
-            if st.qpp1[i, j] != 0.0 or st.qpp2[i, j] != 0.0:
-                dext = max(dext, abs(st.qp1[i, j] - st.qpp1[i, j]),
-                           abs(st.qp2[i, j] - st.qpp2[i, j]))
+    same_set, dext, qmax = _warm_scan(st, ilo, ihi)
     use_ext = extrapolate and dext > 10.0 * tol * qmax
     changed = False
     for i in range(n1):
@@ -927,17 +936,7 @@ def _warm_start(st, tol):
     n1, n2 = st.p.shape
     ilo = st.rows[0]
     ihi = st.rows[1]
-    same_set = (st.rows[4] == 1 and st.rows[0] == st.rows[2] and st.rows[1] == st.rows[3])
-    dext = 0.0
-    qmax = 0.0
-    for i in range(ilo, ihi):
-        if st.jlo[i] != st.pjlo[i] or st.jhi[i] != st.pjhi[i]:
-            same_set = False
-        for j in range(st.jlo[i], st.jhi[i]):
-            qmax = max(qmax, abs(st.qp1[i, j]), abs(st.qp2[i, j]))
-            if st.qpp1[i, j] != 0.0 or st.qpp2[i, j] != 0.0:
-                dext = max(dext, abs(st.qp1[i, j] - st.qpp1[i, j]),
-                           abs(st.qp2[i, j] - st.qpp2[i, j]))
+    same_set, dext, qmax = _warm_scan(st, ilo, ihi)
     use_ext = dext > 10.0 * tol * qmax
     order = int(st.fastpar[FP_EXTRAP])
     changed = False

@@ -39,7 +39,7 @@ from railsqueal.wheelset.rotation import cartesian_from_meridian
 __all__ = [
     "SIDES", "SIDE_SIGN", "TREAD_INDEX", "meridian_amplitudes", "wheel_shapes_at",
     "spatial_convection", "check_tread_range", "contact_frame", "rail_frame",
-    "rail_section_point", "creepage_rows",
+    "rail_section_point",
 ]
 
 SIDES = ("inner", "outer")
@@ -148,7 +148,3 @@ def rail_section_point(side: str, eta: float, rail_height: float) -> tuple[float
 
     return SIDE_SIGN[side] * float(eta), float(rail_height) - float(uic60_head(float(eta)))
 
-
-def creepage_rows(frame: np.ndarray, speed: float) -> np.ndarray:
-    """(2, 3) rows mapping a relative velocity (wheel − rail, trajectory frame) to (Δξ1, Δξ2)."""
-    return np.asarray(frame[:2], dtype=float) / float(speed)

@@ -26,7 +26,6 @@ from railsqueal.dynamics.system import WHEEL_FAMILIES, CoupledSystem
 __all__ = ["Run", "prepare", "run", "datasets", "state_arrays", "restore_state",
            "stability_frequency", "SimulationError"]
 
-RIGID_NAMES = ("x", "y", "z", "roll", "yaw", "spin")
 _MODELS = {"kalker": L.MODEL_KALKER, "linear": L.MODEL_LINEAR, "frozen": L.MODEL_FROZEN}
 
 

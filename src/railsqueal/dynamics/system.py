@@ -36,19 +36,13 @@ from railsqueal.contact.grid import ContactGrid
 from railsqueal.contact.hertz import combined_modulus, hertz_constant, hertz_contact
 from railsqueal.contact.influence import combined_constants
 from railsqueal.dynamics import kinematics as kin
+from railsqueal.io import dataset_array as _get
 
 __all__ = ["ContactSide", "CoupledSystem", "assemble", "rail_blocks", "wheelset_families",
            "GRAVITY"]
 
 #: gravity used by the curving stage (docs/theory/curving.md §1), m/s²
 GRAVITY = 9.81
-
-
-def _get(ds, name):
-    if name not in ds:
-        raise KeyError(name)
-    v = ds[name]
-    return np.asarray(v[0] if isinstance(v, tuple) else v)
 
 
 @dataclass
