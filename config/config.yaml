@@ -3,6 +3,8 @@
 # 5e-6 as a string, and the schema refuses strings where numbers are expected.
 # Every key and its default: src/railsqueal/schemas/config.schema.json.
 
+results_dir: results           # every result, log and benchmark of this configuration
+
 materials:
   steel:                       # wheelset and rails (paper: same steel for both)
     youngs_modulus_pa: 2.1e+11

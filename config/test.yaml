@@ -2,6 +2,8 @@
 # Complete in itself: Snakemake deep-merges --configfile over config/config.yaml, so every
 # section is written out here rather than inherited.
 
+results_dir: results/test      # never the paper's results/: running the tests reruns nothing of it
+
 materials:
   steel:
     youngs_modulus_pa: 2.1e+11

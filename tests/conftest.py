@@ -11,6 +11,18 @@ TEST_CONFIG = REPO_ROOT / "config" / "test.yaml"
 PAPER_CONFIG = REPO_ROOT / "config" / "config.yaml"
 
 
+def results_dir(config_file: Path) -> str:
+    """The ``results_dir`` of a configuration file (schema default ``results``)."""
+    import yaml
+
+    return (yaml.safe_load(Path(config_file).read_text()) or {}).get("results_dir", "results")
+
+
+#: Where the test configuration writes (config/test.yaml ``results_dir``), relative to the
+#: workflow directory; the paper's configuration writes to ``results``.
+TEST_RESULTS_DIR = results_dir(TEST_CONFIG)
+
+
 @pytest.fixture(scope="session")
 def repo_root() -> Path:
     return REPO_ROOT
@@ -65,3 +77,9 @@ def pipeline_workdir(tmp_path_factory) -> Path:
     proc = run_snakemake(work, "--configfile", "config/test.yaml")
     assert proc.returncode == 0, proc.stderr[-4000:]
     return work
+
+
+@pytest.fixture(scope="session")
+def pipeline_results(pipeline_workdir) -> Path:
+    """The results folder of the shared pipeline run (``results_dir`` of its config/test.yaml)."""
+    return pipeline_workdir / results_dir(pipeline_workdir / "config" / "test.yaml")

@@ -20,9 +20,10 @@ def build_system(workdir, sim_id="I", curving_overrides=None, **overrides):
     cfg = rsconfig.load(workdir / "config/test.yaml")
     full = pipeline._with_simulations(cfg, sim_id)
     sim = rsconfig.simulation(full, sim_id)
-    ws = io.read_artifact(workdir / "results/wheelset/modes.h5")
-    rl = io.read_artifact(workdir / "results/track/rail_modes.h5")
-    cv = io.read_artifact(workdir / f"results/curving/{sim_id}.h5")
+    results = workdir / cfg["results_dir"]
+    ws = io.read_artifact(results / "wheelset/modes.h5")
+    rl = io.read_artifact(results / "track/rail_modes.h5")
+    cv = io.read_artifact(results / f"curving/{sim_id}.h5")
     veh = vehicle_from_config(full.get("vehicle"))
     opts = {**full["contact"], **full["dynamics"],
             "rotating": bool(sim.get("rotating_wheelset", True)),

@@ -26,9 +26,9 @@ from railsqueal.dynamics import simulate as dsim
 # ----------------------------------------------------------------------------- the pipeline
 
 
-def test_pipeline_writes_every_simulation(pipeline_workdir):
+def test_pipeline_writes_every_simulation(pipeline_results):
     for sim in ("I", "III", "III-norot"):
-        art = io.read_artifact(pipeline_workdir / f"results/simulate/{sim}.h5",
+        art = io.read_artifact(pipeline_results / f"simulate/{sim}.h5",
                                "railsqueal.simulation/1")
         assert art.attrs["simulation"] == sim
         assert all(art.units[n] for n in art.datasets), "every dataset has units"
@@ -37,15 +37,15 @@ def test_pipeline_writes_every_simulation(pipeline_workdir):
         for side in ("inner", "outer"):
             F3 = art.datasets[f"{side}/F3"]
             assert np.all(np.isfinite(F3)) and F3.min() > 0
-    assert io.read_artifact(pipeline_workdir / "results/simulate/III-norot.h5").attrs[
+    assert io.read_artifact(pipeline_results / "simulate/III-norot.h5").attrs[
         "rotating_wheelset"] == 0
 
 
-def test_equilibrium_start_has_no_shock(pipeline_workdir):
+def test_equilibrium_start_has_no_shock(pipeline_results):
     """Started from the equilibrium, a stable case shows nothing beyond round-off: over the
     10 ms of the test run the normal forces stay within 1e-6 of their start value and the
     tangential forces within the solver tolerance (1e-5 relative)."""
-    art = io.read_artifact(pipeline_workdir / "results/simulate/I.h5")
+    art = io.read_artifact(pipeline_results / "simulate/I.h5")
     for side in ("inner", "outer"):
         F3 = art.datasets[f"{side}/F3"]
         assert np.ptp(F3) < 1e-6 * F3[0]
@@ -132,7 +132,7 @@ def test_wheel_shapes_rotated_with_partners_match_the_fe_evaluation():
     np.testing.assert_allclose(dphi, ref_dphi[0], atol=1e-5 * np.abs(ref_dphi).max())
 
 
-def test_assembled_contact_points_equal_the_curving_positions(pipeline_workdir, system_I):
+def test_assembled_contact_points_equal_the_curving_positions(pipeline_results, system_I):
     """The wheel point (s, θ_c) placed with the wheelset's shift, height, roll and yaw, and the
     rail point (η on the inclined, placed rail) equal the curving stage's contact position to
     0.1 mm (a wrong mirror or side would be off by metres or by the profile offset)."""
@@ -140,7 +140,7 @@ def test_assembled_contact_points_equal_the_curving_positions(pipeline_workdir, 
     from railsqueal.geometry.stage import geometry_from_config
 
     system, full, *_ = system_I
-    cv = io.read_artifact(pipeline_workdir / "results/curving/I.h5").datasets
+    cv = io.read_artifact(pipeline_results / "curving/I.h5").datasets
     geom = geometry_from_config(full["geometry"])
     rail = _place_rail(geom)
     from railsqueal.geometry.profiles import uic60_head
@@ -248,11 +248,14 @@ def test_integrator_matches_the_exact_linear_solution_with_second_order(system_I
 
 
 def _simulate_cmd(workdir, overlay, output):
+    from railsqueal import config as rsconfig
+
+    results = workdir / rsconfig.load(workdir / "config/test.yaml")["results_dir"]
     return [sys.executable, "-m", "railsqueal.cli", "simulate", "--sim", "I",
             "--configfile", str(workdir / "config/test.yaml"), "--configfile", str(overlay),
-            "--wheelset", str(workdir / "results/wheelset/modes.h5"),
-            "--rail", str(workdir / "results/track/rail_modes.h5"),
-            "--curving", str(workdir / "results/curving/I.h5"), "--output", str(output)]
+            "--wheelset", str(results / "wheelset/modes.h5"),
+            "--rail", str(results / "track/rail_modes.h5"),
+            "--curving", str(results / "curving/I.h5"), "--output", str(output)]
 
 
 def test_kill_and_resume_gives_a_bit_identical_artifact(pipeline_workdir, tmp_path):

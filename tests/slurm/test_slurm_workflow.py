@@ -6,8 +6,9 @@ the workflow: locally with `snakemake --cores 2` (no profile) and through the sc
 
 * every job of the SLURM run went through the scheduler: each rule job printed a SLURM job id,
   the controller knows that id as COMPLETED, and its SLURM log file exists;
-* the same rules ran, and both runs wrote the same per-rule logs (`logs/{rule}/…`) and
-  benchmark files (`results/benchmarks/…`);
+* the same rules ran, and both runs wrote the same per-rule logs (`<results_dir>/logs/{rule}/…`)
+  and benchmark files (`<results_dir>/benchmarks/…`), all under the test configuration's
+  `results_dir` (results/test), none under the paper's `results/` outside it;
 * the artifacts are equal (DESIGN.md §2): the same HDF5 files, with equal datasets and
   attributes except `created_utc` — `railsqueal.io.compare_artifacts`.
 
@@ -22,10 +23,14 @@ import re
 from pathlib import Path
 
 import pytest
+import yaml
 
 pytestmark = pytest.mark.slurm
 
 CONFIG_ARGS = ["--configfile", "config/test.yaml"]
+#: the test configuration's results folder (config/test.yaml `results_dir`)
+RESULTS = yaml.safe_load((Path(__file__).resolve().parents[2] / "config/test.yaml")
+                         .read_text())["results_dir"]
 # job headers: "rule NAME:" for a submitted job, "localrule NAME:" for one run in-process
 RULE_HEADER = re.compile(r"^\s*rule (\w+):\s*$", re.MULTILINE)
 ANY_HEADER = re.compile(r"^\s*(?:local)?rule (\w+):\s*$", re.MULTILINE)
@@ -69,17 +74,22 @@ def test_workflow_on_slurm_equals_local_run(tmp_path, slurm_cluster, sk):
         assert Path(record["WorkDir"]).resolve() == cluster.resolve()
 
     # --- the same per-rule logs and benchmark files
-    rule_logs = {p for p in _files(local, "logs") if not p.startswith("logs/slurm/")}
-    assert rule_logs, "no per-rule logs under logs/"
-    assert {p for p in _files(cluster, "logs") if not p.startswith("logs/slurm/")} == rule_logs
-    benchmarks = _files(local, "results/benchmarks")
-    assert benchmarks, "no benchmark files under results/benchmarks/"
-    assert _files(cluster, "results/benchmarks") == benchmarks
+    rule_logs = _files(local, f"{RESULTS}/logs")
+    assert rule_logs, f"no per-rule logs under {RESULTS}/logs/"
+    assert _files(cluster, f"{RESULTS}/logs") == rule_logs
+    benchmarks = _files(local, f"{RESULTS}/benchmarks")
+    assert benchmarks, f"no benchmark files under {RESULTS}/benchmarks/"
+    assert _files(cluster, f"{RESULTS}/benchmarks") == benchmarks
+    # nothing of the test configuration outside its folder (the SLURM job logs aside)
+    for root in (local, cluster):
+        outside = {p for p in _files(root, "results") if not p.startswith(f"{RESULTS}/")}
+        assert outside == set(), outside
+    assert not (local / "logs").exists()
 
     # --- equal artifacts: datasets and attributes except created_utc
-    artifacts = _files(local, "results", "*.h5")
+    artifacts = _files(local, RESULTS, "*.h5")
     assert artifacts, "the test configuration produced no HDF5 artifact"
-    assert _files(cluster, "results", "*.h5") == artifacts
+    assert _files(cluster, RESULTS, "*.h5") == artifacts
     differences = {
         name: diff
         for name in sorted(artifacts)
@@ -87,7 +97,7 @@ def test_workflow_on_slurm_equals_local_run(tmp_path, slurm_cluster, sk):
     }
     assert differences == {}
     # and every other result file (figures, tables) exists in both
-    assert _files(cluster, "results") == _files(local, "results")
+    assert _files(cluster, RESULTS) == _files(local, RESULTS)
 
     report = {
         "local_wall_s": round(loc.wall_s, 1),

@@ -1,7 +1,7 @@
 # Post-processing of the simulations (issue 12; railsqueal.analysis, docs/theory/spectra.md):
-# spectra and tonal peaks of the contact forces per simulation -> results/spectra/{sim}.h5,
+# spectra and tonal peaks of the contact forces per simulation -> <results_dir>/spectra/{sim}.h5,
 # Figs. 5-7 per simulation, the paper's Tables 5-6, Figs. 8-9 and the squeal overview.
-# Every table and figure is marked for `snakemake --report results/report.html` (captions in
+# Every table and figure is marked for `snakemake --report <results_dir>/report.html` (captions in
 # workflow/report/). All serial, 1 thread.
 
 SQUEAL_TABLES = ["table5_squeal_peaks", "table6_modes"]
@@ -9,17 +9,17 @@ SQUEAL_TABLES = ["table5_squeal_peaks", "table6_modes"]
 
 rule spectrum:
     input:
-        "results/simulate/{sim}.h5",
+        result("simulate/{sim}.h5"),
     output:
-        "results/spectra/{sim}.h5",
+        result("spectra/{sim}.h5"),
     wildcard_constraints:
         sim=SIM_PATTERN,
     params:
         **simulation_stage_params("spectrum"),
     log:
-        "logs/spectrum/{sim}.log",
+        log_file("spectrum/{sim}.log"),
     benchmark:
-        "results/benchmarks/spectrum_{sim}.tsv"
+        benchmark_file("spectrum_{sim}")
     threads: 1
     conda:
         ENV
@@ -30,11 +30,11 @@ rule spectrum:
 
 rule simulation_figures:
     input:
-        simulation="results/simulate/{sim}.h5",
-        spectrum="results/spectra/{sim}.h5",
+        simulation=result("simulate/{sim}.h5"),
+        spectrum=result("spectra/{sim}.h5"),
     output:
         report(
-            directory("results/figures/simulations/{sim}"),
+            directory(result("figures/simulations/{sim}")),
             patterns=["{figure}.png"],
             caption="../report/simulation_figures.rst",
             category="Simulations (Figs. 5-7)",
@@ -46,9 +46,9 @@ rule simulation_figures:
     params:
         **simulation_stage_params("simulation-figures"),
     log:
-        "logs/simulation_figures/{sim}.log",
+        log_file("simulation_figures/{sim}.log"),
     benchmark:
-        "results/benchmarks/simulation_figures_{sim}.tsv"
+        benchmark_file("simulation_figures_{sim}")
     threads: 1
     conda:
         ENV
@@ -61,57 +61,60 @@ rule simulation_figures:
 
 rule squeal_tables:
     input:
-        spectra=expand("results/spectra/{sim}.h5", sim=config["run"]),
-        wheelset="results/wheelset/modes.h5",
+        spectra=expand(result("spectra/{sim}.h5"), sim=config["run"]),
+        wheelset=result("wheelset/modes.h5"),
     output:
         report(
-            "results/tables/table5_squeal_peaks.html",
+            result("tables/table5_squeal_peaks.html"),
             caption="../report/table5.rst",
             category="Squeal tables (Tables 5-6)",
             labels={"table": "Table 5", "format": "HTML"},
         ),
         report(
-            "results/tables/table5_squeal_peaks.csv",
+            result("tables/table5_squeal_peaks.csv"),
             caption="../report/table5.rst",
             category="Squeal tables (Tables 5-6)",
             labels={"table": "Table 5", "format": "CSV"},
         ),
-        "results/tables/table5_squeal_peaks.md",
+        result("tables/table5_squeal_peaks.md"),
         report(
-            "results/tables/table6_modes.html",
+            result("tables/table6_modes.html"),
             caption="../report/table6.rst",
             category="Squeal tables (Tables 5-6)",
             labels={"table": "Table 6", "format": "HTML"},
         ),
         report(
-            "results/tables/table6_modes.csv",
+            result("tables/table6_modes.csv"),
             caption="../report/table6.rst",
             category="Squeal tables (Tables 5-6)",
             labels={"table": "Table 6", "format": "CSV"},
         ),
-        "results/tables/table6_modes.md",
+        result("tables/table6_modes.md"),
     params:
         **stage_params("squeal-tables"),
+        spectra_dir=lambda w, input: os.path.dirname(input.spectra[0]),
+        tables_dir=lambda w, output: os.path.dirname(output[0]),
     log:
-        "logs/squeal_tables/squeal_tables.log",
+        log_file("squeal_tables/squeal_tables.log"),
     benchmark:
-        "results/benchmarks/squeal_tables.tsv"
+        benchmark_file("squeal_tables")
     threads: 1
     conda:
         ENV
     shell:
         "railsqueal squeal-tables --stage-config {params.stage_config} --threads {threads} "
-        "--spectra-dir results/spectra --wheelset {input.wheelset} --output results/tables "
+        "--spectra-dir {params.spectra_dir} --wheelset {input.wheelset} "
+        "--output {params.tables_dir} "
         "> {log} 2>&1"
 
 
 rule squeal_figures:
     input:
-        spectra=expand("results/spectra/{sim}.h5", sim=config["run"]),
-        wheelset="results/wheelset/modes.h5",
+        spectra=expand(result("spectra/{sim}.h5"), sim=config["run"]),
+        wheelset=result("wheelset/modes.h5"),
     output:
         report(
-            directory("results/figures/squeal"),
+            directory(result("figures/squeal")),
             patterns=["{figure}.png"],
             caption="../report/squeal_figures.rst",
             category="Squeal across the simulations (Figs. 8-9)",
@@ -119,14 +122,15 @@ rule squeal_figures:
         ),
     params:
         **stage_params("squeal-figures"),
+        spectra_dir=lambda w, input: os.path.dirname(input.spectra[0]),
     log:
-        "logs/squeal_figures/squeal_figures.log",
+        log_file("squeal_figures/squeal_figures.log"),
     benchmark:
-        "results/benchmarks/squeal_figures.tsv"
+        benchmark_file("squeal_figures")
     threads: 1
     conda:
         ENV
     shell:
         "railsqueal squeal-figures --stage-config {params.stage_config} --threads {threads} "
-        "--spectra-dir results/spectra --wheelset {input.wheelset} --output {output} "
+        "--spectra-dir {params.spectra_dir} --wheelset {input.wheelset} --output {output} "
         "> {log} 2>&1"

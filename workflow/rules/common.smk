@@ -1,5 +1,6 @@
 # Shared by every rules file: config validation and the params that trigger reruns.
 
+import os
 import shlex
 
 from snakemake.exceptions import WorkflowError
@@ -13,6 +14,27 @@ except rsconfig.ConfigError as _err:
     raise WorkflowError(str(_err)) from None
 config.clear()
 config.update(_validated)
+
+# Every output, log and benchmark of this configuration lives under its `results_dir`
+# (config/config.yaml: results/, config/test.yaml: results/test/), so that two configurations
+# never overwrite, or trigger the rerun of, each other's results.
+RESULTS = config["results_dir"]
+
+
+def result(path):
+    """``path`` under this configuration's results folder (wildcards such as {sim} kept)."""
+    return f"{RESULTS}/{path}"
+
+
+def log_file(path):
+    """A rule's log file, ``<results_dir>/logs/<path>``."""
+    return f"{RESULTS}/logs/{path}"
+
+
+def benchmark_file(name):
+    """A rule's benchmark file, ``<results_dir>/benchmarks/<name>.tsv``."""
+    return f"{RESULTS}/benchmarks/{name}.tsv"
+
 
 # conda: paths are relative to the rules file that uses them.
 ENV = "../../envs/railsqueal.yaml"

@@ -6,13 +6,13 @@ rule contact_figures:
     input:
         rules.numba_warmup.output,
     output:
-        directory("results/figures/contact"),
+        directory(result("figures/contact")),
     params:
         source_hash=rspipeline.source_hash("contact-figures"),
     log:
-        "logs/contact_figures/contact_figures.log",
+        log_file("contact_figures/contact_figures.log"),
     benchmark:
-        "results/benchmarks/contact_figures.tsv"
+        benchmark_file("contact_figures")
     threads: 1
     conda:
         ENV

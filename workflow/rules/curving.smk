@@ -12,13 +12,13 @@ rule curving_table:
     input:
         rules.numba_warmup.output,
     output:
-        "results/curving/contact_table.h5",
+        result("curving/contact_table.h5"),
     params:
         **stage_params("curving-table"),
     log:
-        "logs/curving_table/curving_table.log",
+        log_file("curving_table/curving_table.log"),
     benchmark:
-        "results/benchmarks/curving_table.tsv"
+        benchmark_file("curving_table")
     threads: 2
     conda:
         ENV
@@ -32,15 +32,15 @@ rule curving:
         warmup=rules.numba_warmup.output,
         table=rules.curving_table.output,
     output:
-        "results/curving/{sim}.h5",
+        result("curving/{sim}.h5"),
     wildcard_constraints:
         sim=SIM_PATTERN,
     params:
         **simulation_stage_params("curving"),
     log:
-        "logs/curving/{sim}.log",
+        log_file("curving/{sim}.log"),
     benchmark:
-        "results/benchmarks/curving_{sim}.tsv"
+        benchmark_file("curving_{sim}")
     threads: 1
     conda:
         ENV
@@ -51,18 +51,20 @@ rule curving:
 
 rule tables:
     input:
-        expand("results/curving/{sim}.h5", sim=config["run"]),
+        expand(result("curving/{sim}.h5"), sim=config["run"]),
     output:
-        expand("results/tables/{table}.{ext}", table=CURVING_TABLES, ext=("csv", "md")),
+        expand(result("tables/{table}.{ext}"), table=CURVING_TABLES, ext=("csv", "md")),
     params:
         **stage_params("tables"),
+        curving_dir=lambda w, input: os.path.dirname(input[0]),
+        tables_dir=lambda w, output: os.path.dirname(output[0]),
     log:
-        "logs/tables/tables.log",
+        log_file("tables/tables.log"),
     benchmark:
-        "results/benchmarks/tables.tsv"
+        benchmark_file("tables")
     threads: 1
     conda:
         ENV
     shell:
-        "railsqueal tables --stage-config {params.stage_config} --curving-dir results/curving "
-        "--output results/tables > {log} 2>&1"
+        "railsqueal tables --stage-config {params.stage_config} "
+        "--curving-dir {params.curving_dir} --output {params.tables_dir} > {log} 2>&1"

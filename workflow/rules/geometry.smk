@@ -1,16 +1,17 @@
-# Stage `railsqueal geometry`: S1002/UIC60 contact geometry -> results/geometry/contact_geometry.h5
+# Stage `railsqueal geometry`: S1002/UIC60 contact geometry ->
+# <results_dir>/geometry/contact_geometry.h5
 
 
 rule geometry:
     output:
-        artifact="results/geometry/contact_geometry.h5",
-        figures=directory("results/figures/geometry"),
+        artifact=result("geometry/contact_geometry.h5"),
+        figures=directory(result("figures/geometry")),
     params:
         **stage_params("geometry"),
     log:
-        "logs/geometry/geometry.log",
+        log_file("geometry/geometry.log"),
     benchmark:
-        "results/benchmarks/geometry.tsv"
+        benchmark_file("geometry")
     threads: 1
     conda:
         ENV

@@ -1,4 +1,4 @@
-# The report marks of the earlier stages' outputs (`snakemake --report results/report.html`):
+# The report marks of the earlier stages' outputs (`snakemake --report <results_dir>/report.html`):
 # their rules leave their tables and figures unmarked, so `rule all` lists them again through
 # these helpers, with captions in workflow/report/. (Input files marked with report() are
 # collected like outputs.) Functions only, no rules.

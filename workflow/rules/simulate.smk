@@ -1,25 +1,25 @@
 # Stage `railsqueal simulate`: the coupled time-domain simulation of one simulation id (the
 # flexible rotating wheelset, both rails, Hertz + Kalker's non-steady contact) ->
-# results/simulate/{sim}.h5. One job per simulation, 1 thread. An interrupted job resumes from
-# its checkpoint (results/simulate/.{sim}.h5.checkpoint.h5) when rerun.
+# <results_dir>/simulate/{sim}.h5. One job per simulation, 1 thread. An interrupted job resumes from
+# its checkpoint (<results_dir>/simulate/.{sim}.h5.checkpoint.h5) when rerun.
 
 
 rule simulate:
     input:
         warmup=rules.numba_warmup.output,
-        wheelset="results/wheelset/modes.h5",
-        rail="results/track/rail_modes.h5",
-        curving="results/curving/{sim}.h5",
+        wheelset=result("wheelset/modes.h5"),
+        rail=result("track/rail_modes.h5"),
+        curving=result("curving/{sim}.h5"),
     output:
-        "results/simulate/{sim}.h5",
+        result("simulate/{sim}.h5"),
     wildcard_constraints:
         sim=SIM_PATTERN,
     params:
         **simulation_stage_params("simulate"),
     log:
-        "logs/simulate/{sim}.log",
+        log_file("simulate/{sim}.log"),
     benchmark:
-        "results/benchmarks/simulate_{sim}.tsv"
+        benchmark_file("simulate_{sim}")
     threads: 1
     conda:
         ENV

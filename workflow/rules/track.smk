@@ -1,17 +1,17 @@
 # Stage `railsqueal rail-modes`: cyclic UIC60 rail on a Winkler bedding, modal basis and the
-# moving-frame matrices of Eq. (24) -> results/track/rail_modes.h5
+# moving-frame matrices of Eq. (24) -> <results_dir>/track/rail_modes.h5
 
 
 rule rail_modes:
     output:
-        artifact="results/track/rail_modes.h5",
-        figures=directory("results/figures/track"),
+        artifact=result("track/rail_modes.h5"),
+        figures=directory(result("figures/track")),
     params:
         **stage_params("rail-modes"),
     log:
-        "logs/rail_modes/rail_modes.log",
+        log_file("rail_modes/rail_modes.log"),
     benchmark:
-        "results/benchmarks/rail_modes.tsv"
+        benchmark_file("rail_modes")
     threads: 1
     conda:
         ENV

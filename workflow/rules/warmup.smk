@@ -4,13 +4,13 @@
 
 rule numba_warmup:
     output:
-        "results/warmup/numba.txt",
+        result("warmup/numba.txt"),
     params:
         source_hash=rspipeline.source_hash("warmup"),
     log:
-        "logs/numba_warmup/numba_warmup.log",
+        log_file("numba_warmup/numba_warmup.log"),
     benchmark:
-        "results/benchmarks/numba_warmup.tsv"
+        benchmark_file("numba_warmup")
     threads: 1
     conda:
         ENV

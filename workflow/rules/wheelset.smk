@@ -1,19 +1,19 @@
 # Stage `railsqueal wheelset-modes`: harmonic FE modes of the wheelset up to f_max and the
-# Eulerian matrices of Eq. (2) -> results/wheelset/modes.h5, the mode table beside the paper's
+# Eulerian matrices of Eq. (2) -> <results_dir>/wheelset/modes.h5, the mode table beside the paper's
 # Table 6 and mode-shape figures like Fig. 8.
 
 
 rule wheelset_modes:
     output:
-        artifact="results/wheelset/modes.h5",
-        figures=directory("results/figures/wheelset"),
-        report=directory("results/tables/wheelset"),
+        artifact=result("wheelset/modes.h5"),
+        figures=directory(result("figures/wheelset")),
+        report=directory(result("tables/wheelset")),
     params:
         **stage_params("wheelset-modes"),
     log:
-        "logs/wheelset_modes/wheelset_modes.log",
+        log_file("wheelset_modes/wheelset_modes.log"),
     benchmark:
-        "results/benchmarks/wheelset_modes.tsv"
+        benchmark_file("wheelset_modes")
     threads: 1
     conda:
         ENV

@@ -18,7 +18,7 @@
 #   --cpus-per-task = threads, and numba's thread count follows `threads` (railsqueal --threads).
 #
 # Measured values: machine = 2 cores of the project's VM, 2026-12-13; Snakemake benchmark
-# files (results/benchmarks/*.tsv) and `/usr/bin/time -v railsqueal <stage>`.  Requests are the measurement with head
+# files (<results_dir>/benchmarks/*.tsv) and `/usr/bin/time -v railsqueal <stage>`.  Requests are the measurement with head
 # room for slower cluster nodes and shared file systems (runtime x >= 10, memory x >= 5, at
 # least 10 min / 1000 MB).
 
