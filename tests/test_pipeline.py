@@ -224,12 +224,13 @@ def test_pipeline_builds_the_squeal_results_and_the_report(workdir, results):
     assert set(sims) <= set(t5["simulation"])
     assert len(t5) == 8 + 1  # the paper's eight (not run: "not simulated") and III-norot
     paper_i = t5.set_index("simulation").loc["I"]
-    assert paper_i["paper_main_frequency_kHz"] == pytest.approx(1.6, abs=0.05)
-    assert t5.set_index("simulation").loc["VII", "agreement"] == "not simulated"
+    assert paper_i["paper: main frequency [kHz]"] == pytest.approx(1.6, abs=0.05)
+    assert t5.set_index("simulation").loc["VII", "verdict"] == "not simulated"
     t6 = pd.read_csv(results / "tables/table6_modes.csv")
-    assert {"simulation", "squeal_frequency_hz", "label"} <= set(t6.columns)
-    for name in ("table5_squeal_peaks", "table6_modes"):
-        assert (results / f"tables/{name}.md").read_text().startswith(f"# {name}")
+    assert {"simulation(s)", "ours: squeal frequency [Hz]", "label (n,m,a/r/t) part",
+            "squeal − nearest branch [Hz, signed]", "flag"} <= set(t6.columns)
+    for name, number in (("table5_squeal_peaks", 5), ("table6_modes", 6)):
+        assert (results / f"tables/{name}.md").read_text().startswith(f"# Table {number} — ")
         assert "<table" in (results / f"tables/{name}.html").read_text()
     squeal = results / "figures/squeal"
     assert (squeal / "squeal_overview.png").exists()

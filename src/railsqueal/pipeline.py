@@ -33,8 +33,9 @@ _CURVING_SOURCES = (
 )
 _SPECTRUM_SOURCES = ("analysis/__init__.py", "analysis/spectrum.py", "analysis/peaks.py",
                      "analysis/stage.py", "analysis/squeal_tables.py")
-_SQUEAL_TABLE_SOURCES = (*_SPECTRUM_SOURCES, "analysis/tables.py", "data/__init__.py",
-                         "data/paper_*", "wheelset/report.py", "wheelset/rotation.py")
+_SQUEAL_TABLE_SOURCES = (*_SPECTRUM_SOURCES, "analysis/tables.py", "_tables.py",
+                         "data/__init__.py", "data/paper_*", "wheelset/report.py",
+                         "wheelset/rotation.py")
 STAGE_SOURCES: dict[str, tuple[str, ...]] = {
     "geometry": (*_COMMON_SOURCES, *_GEOMETRY_SOURCES),
     "wheelset-modes": (
@@ -42,6 +43,7 @@ STAGE_SOURCES: dict[str, tuple[str, ...]] = {
         "fem/*.py",
         "wheelset/*.py",
         "geometry/profiles.py",
+        "_tables.py",
     ),
     "rail-modes": (
         *_COMMON_SOURCES,
@@ -56,7 +58,7 @@ STAGE_SOURCES: dict[str, tuple[str, ...]] = {
                  "track/moving_frame.py", "track/stage.py", "track/rail_modes.py",
                  "track/section.py", "fem/waveguide.py", "wheelset/rotation.py",
                  "curving/vehicle.py"),
-    "tables": (*_COMMON_SOURCES, "analysis/*.py", "data/paper_*"),
+    "tables": (*_COMMON_SOURCES, "analysis/*.py", "_tables.py", "data/paper_*"),
     # post-processing of the simulations (issue 12)
     "spectrum": (*_COMMON_SOURCES, *_SPECTRUM_SOURCES),
     "simulation-figures": (*_COMMON_SOURCES, *_SPECTRUM_SOURCES, "_plot.py",
@@ -396,34 +398,14 @@ def _read_spectra(cfg: Mapping, spectra_dir: str | Path) -> tuple[dict, dict]:
 def run_squeal_tables(cfg: Mapping, spectra_dir: str | Path, modes: str | Path,
                       output_dir: str | Path) -> list[Path]:
     """Stage ``railsqueal squeal-tables``: the paper's Tables 5 (squeal peaks) and 6 (wheelset
-    modes nearest to them), ours beside the paper's, CSV + Markdown."""
+    modes nearest to them), ours beside the paper's, CSV, Markdown and HTML (which the Snakemake
+    report shows inline; it offers CSV and Markdown only as downloads)."""
     from railsqueal.analysis import stage
 
     spectra, attrs = _read_spectra(cfg, spectra_dir)
     ws = io.read_artifact(modes, STAGE_SCHEMAS["wheelset-modes"])
-    written = stage.write_squeal_tables(spectra, attrs, ws.datasets, Path(output_dir),
-                                        cfg["analysis"])
-    return written + [_table_html(p) for p in written if p.suffix == ".csv"]
-
-
-def _table_html(csv_path: Path) -> Path:
-    """``{name}.html`` beside ``{name}.csv``: caption and table as HTML, which the Snakemake
-    report shows inline (it offers CSV and Markdown only as downloads)."""
-    import html
-
-    import pandas as pd
-
-    from railsqueal.analysis.squeal_tables import CAPTIONS
-    from railsqueal.wheelset.report import _atomic_write
-
-    frame = pd.read_csv(csv_path, keep_default_na=False)
-    name = csv_path.stem
-    body = (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{name}</title>"
-            "<style>body{font-family:sans-serif;font-size:13px} table{border-collapse:collapse}"
-            " td,th{border:1px solid #bbb;padding:2px 6px;text-align:left}</style></head>"
-            f"<body><h3>{name}</h3><p>{html.escape(CAPTIONS.get(name, ''))}</p>"
-            f"{frame.to_html(index=False, border=0)}</body></html>\n")
-    return _atomic_write(csv_path.with_suffix(".html"), body)
+    return stage.write_squeal_tables(spectra, attrs, ws.datasets, Path(output_dir),
+                                     cfg["analysis"])
 
 
 def run_simulation_figures(cfg: Mapping, sim_id: str, simulation_path: str | Path,

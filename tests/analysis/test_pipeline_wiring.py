@@ -102,8 +102,9 @@ def test_squeal_tables_and_simulation_figures_commands(runs, tmp_path, capsys):
 
     t5 = pd.read_csv(tmp_path / "tables/table5_squeal_peaks.csv")
     row = t5.set_index("simulation").loc["I"]
-    assert row["ours_main_frequency_kHz"] == pytest.approx(1.6, abs=1e-3)
-    assert row["paper_main_frequency_kHz"] == pytest.approx(1.6, abs=0.05)  # the paper's I
+    assert row["ours: main frequency [kHz]"] == pytest.approx(1.6, abs=1e-3)
+    assert row["paper: main frequency [kHz]"] == pytest.approx(1.6, abs=0.05)  # the paper's I
+    assert row["main frequency: flag"] == "within"
     assert "<table" in (tmp_path / "tables/table5_squeal_peaks.html").read_text()
     out = capsys.readouterr().out
     assert "railsqueal squeal-tables: wrote" in out

@@ -4,6 +4,7 @@ labels, the paper's values carried from the package data, and the verdicts."""
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from railsqueal.analysis import squeal_tables as st
@@ -133,8 +134,9 @@ def test_write_tables_csv_and_markdown(tmp_path, spectra_runs, modes):
     frames = {"table5_squeal_peaks": st.table5(spectra, attrs),
               "table6_modes": st.table6(spectra, attrs, modes)}
     paths = st.write_tables(frames, tmp_path)
-    assert sorted(p.name for p in paths) == ["table5_squeal_peaks.csv", "table5_squeal_peaks.md",
-                                            "table6_modes.csv", "table6_modes.md"]
+    assert sorted(p.name for p in paths) == sorted(f"{t}.{e}" for t in ("table5_squeal_peaks",
+                                                                       "table6_modes")
+                                                   for e in ("csv", "md", "html"))
     md = (tmp_path / "table5_squeal_peaks.md").read_text()
     assert "does not state its amplitude normalisation" in md
     assert md.count("\n| V ") == 1 and "| I " in md
@@ -142,7 +144,46 @@ def test_write_tables_csv_and_markdown(tmp_path, spectra_runs, modes):
 
     back = pd.read_csv(tmp_path / "table6_modes.csv")
     assert len(back) == len(frames["table6_modes"])
-    assert "forward_hz" in back and "paper_mode" in back
+    assert "forward wave at the contact [Hz]" in back and "paper: mode" in back
+
+
+def test_tables_5_6_define_their_differences_and_flag_them(tmp_path, spectra_runs, modes):
+    """Issue 14, item 10: sentence titles, the difference columns defined in their headers,
+    units in every quantity's header, the stated tolerance, and flags that follow it (the
+    synthetic I has the paper's 1.6 kHz, III a 2.0 kHz main peak against the paper's 4.5)."""
+    from railsqueal import _tables as tf
+
+    spectra, attrs, _ = spectra_runs
+    t5 = st.table5(spectra, attrs).set_index("simulation")
+    assert t5.loc["I", "main_frequency_flag"] == tf.WITHIN
+    assert t5.loc["III", "main_frequency_flag"] == tf.BEYOND
+    tol = t5.loc["III", "frequency_tolerance_Hz"]
+    assert tol == pytest.approx(50.0 + t5.loc["III", "frequency_resolution_Hz"])
+    assert t5.loc["VII", "main_frequency_flag"] == ""  # not simulated: nothing to flag
+    t6 = st.table6(spectra, attrs, modes)
+    ours = t6[t6["peak"] != "paper only"]
+    assert len(ours)
+    expected = np.where(np.abs(ours["difference_hz"]) > ours["tolerance_hz"], tf.BEYOND,
+                        tf.WITHIN)
+    assert list(ours["flag"]) == list(expected)
+    st.write_tables({"table5_squeal_peaks": t5.reset_index(), "table6_modes": t6}, tmp_path)
+    md5 = (tmp_path / "table5_squeal_peaks.md").read_text()
+    assert md5.startswith("# Table 5 — Main squeal frequencies of the inner wheel's lateral")
+    assert "**Tolerance.**" in md5 and "50 Hz" in md5
+    head5 = list(pd.read_csv(tmp_path / "table5_squeal_peaks.csv", nrows=0).columns)
+    assert "main frequency: (ours − paper)/|paper| [%, signed]" in head5
+    assert "main amplitude: (ours − paper)/|paper| [%, signed]" in head5
+    assert {"main frequency: flag", "frequency tolerance [Hz]"} <= set(head5)
+    quantities = [h for h in head5 if h.startswith(("ours:", "paper:"))
+                  and "secondary" not in h]
+    assert quantities and all(h.endswith(("[kHz]", "[kN]")) for h in quantities), quantities
+    head6 = list(pd.read_csv(tmp_path / "table6_modes.csv", nrows=0).columns)
+    assert "squeal − nearest branch [Hz, signed]" in head6 and "flag" in head6
+    assert "squeal frequency: (ours − paper)/|paper| [%, signed]" in head6
+    assert all("[" in h for h in head6 if "frequency" in h and "paper: exact" not in h)
+    html6 = (tmp_path / "table6_modes.html").read_text()
+    assert "<h3>Table 6 — Wheelset modes nearest to the squeal peaks" in html6
+    assert "<th>squeal − nearest branch [Hz, signed]</th>" in html6
 
 
 def test_no_squeal_run_and_fig8_targets(spectra_runs, modes, sim_factory):

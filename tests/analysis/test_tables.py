@@ -83,3 +83,68 @@ def test_computed_state_sign_mapping():
 def test_table2_without_simulation_I_has_no_tables_3_4():
     frames = tables.curving_tables({"III": _synthetic_state()})
     assert set(frames) == {"table2_contact_creepage"}
+
+
+def _table3(frames):
+    return frames["table3_sim1_wheelset"].set_index("quantity")
+
+
+def test_tables_2_4_flag_differences_beyond_the_stated_tolerance(tmp_path):
+    """Issue 14, item 10, on a table built from a small synthetic state: a 10 % difference is
+    flagged BEYOND the 5 % tolerance, an exact value within; a small value is judged by the
+    paper's rounding (0.4 mm printed: ±0.05 mm), not by 5 % of itself."""
+    from railsqueal import _tables as tf
+
+    state = _synthetic_state()
+    state["wheelset/suspension_force_resultant"] = np.array([162.0, -1770.0 * 1.10, -109620.0])
+    state["wheelset/vertical_displacement"] = np.asarray(4.4e-4)  # 0.44 mm vs 0.4 printed
+    t3 = _table3(tables.curving_tables({"I": state}))
+    assert t3.loc["lateral_force", "difference_percent"] == pytest.approx(-10.0)
+    assert t3.loc["lateral_force", "flag"] == tf.BEYOND
+    assert t3.loc["longitudinal_force", "flag"] == tf.WITHIN
+    assert t3.loc["vertical_displacement", "flag"] == tf.WITHIN  # |0.04| <= 0.05 mm rounding
+    state["wheelset/vertical_displacement"] = np.asarray(4.6e-4)
+    frames = tables.curving_tables({"I": state})
+    assert _table3(frames).loc["vertical_displacement", "flag"] == tf.BEYOND
+    t4 = frames["table4_sim1_wheels"].set_index("quantity")
+    assert t4.loc["rail_lateral_contact_shift", "flag_outer"] == tf.WITHIN  # 29.8 = 29.8
+    # rolling radius: an absolute ±0.5 mm (5 % would be 23 mm)
+    assert t4.loc["rolling_radius", "flag_inner"] == tf.WITHIN  # 460.0 vs 459.7
+    assert t4.loc["rolling_radius", "flag_outer"] == tf.BEYOND  # 460.0 vs 465.6
+    # every quantity has a unit and a description; Table 2 as well
+    for frame in frames.values():
+        assert frame["unit"].astype(str).str.len().min() > 0
+        assert frame["description"].astype(str).str.len().min() > 10
+    assert set(frames["table2_contact_creepage"]["unit"]) == {"mm", "1"}
+
+    tables.write_tables(frames, tmp_path)
+    md = (tmp_path / "table3_sim1_wheelset.md").read_text()
+    assert md.startswith("# Table 3 — Simulation I: quasi-static state of the leading wheelset")
+    assert "**Tolerance.**" in md and "5 % of |paper|" in md
+    import pandas as pd
+
+    back = pd.read_csv(tmp_path / "table3_sim1_wheelset.csv")
+    assert {"unit", "(ours − paper)/|paper| [%, signed]"} <= set(back.columns)
+    flag_col = [c for c in back.columns if c.startswith("flag")]
+    assert flag_col == ["flag (tolerance 5 % or the paper's rounding)"]
+    assert dict(zip(back["quantity"], back[flag_col[0]], strict=True))["lateral_force"] == \
+        tf.BEYOND
+    head4 = list(pd.read_csv(tmp_path / "table4_sim1_wheels.csv", nrows=0).columns)
+    for side in ("inner", "outer"):
+        assert f"{side} wheel: (ours − paper)/|paper| [%, signed]" in head4
+        assert f"{side} wheel: flag" in head4
+    md2 = (tmp_path / "table2_contact_creepage.md").read_text()
+    assert md2.startswith("# Table 2 — ")
+
+
+def test_a_column_without_a_header_is_refused():
+    import pandas as pd
+
+    from railsqueal import _tables as tf
+
+    spec = tf.TableSpec("Table 0 — A test", "caption", "tolerance",
+                        {"ours": tf.Column("ours [m]")})
+    assert list(tf.display_frame(pd.DataFrame({"ours": [1.0]}), spec).columns) == ["ours [m]"]
+    with pytest.raises(ValueError, match="no header"):
+        tf.render(pd.DataFrame({"ours": [1.0], "secret": [2.0]}), spec)
+    assert tf.flag(float("nan"), 1.0) == "" and tf.flag(-2.0, 1.0) == tf.BEYOND

@@ -140,6 +140,7 @@ def test_comparison_matches_the_51a_row_by_label_not_frequency():
     row = cmp_[cmp_["paper_mode"] == "axial (5,1,a) wheel"].iloc[0]
     assert row["our_frequency_hz"] == 5322.3 and row["our_label"] == "(5,1,a) wheel"
     assert row["difference_percent"] == pytest.approx(10.444, abs=1e-3)
+    assert row["flag"] == "BEYOND"  # beyond the stated 5 % (issue 14, item 10)
     assert row["candidates"] == 1  # one cos mode per pair
     # the (2,0,a) row: the only (2,0,a) mode, whatever its distance from the paper's 1607 Hz
     row = cmp_[cmp_["paper_mode"] == "axial (2,0,a) wheel"].iloc[0]
@@ -177,7 +178,11 @@ def test_write_report(out, tmp_path):
     names = sorted(p.name for p in paths)
     assert names == ["modes.csv", "modes.md", "table6_comparison.csv"]
     assert len(pd.read_csv(tmp_path / "tables" / "modes.csv")) == out["frequency_hz"][0].size
-    assert len(pd.read_csv(tmp_path / "tables" / "table6_comparison.csv")) == 11
+    cmp_ = pd.read_csv(tmp_path / "tables" / "table6_comparison.csv")
+    assert len(cmp_) == 11
+    assert {"(ours − paper)/|paper| [%, signed]", "ours − paper [Hz, signed]",
+            "flag (tolerance 5 %)", "ours: mode frequency [Hz]"} <= set(cmp_.columns)
+    assert set(cmp_["flag (tolerance 5 %)"].dropna()) <= {"BEYOND", "within"}
     md = (tmp_path / "tables" / "modes.md").read_text()
     for fs, *_ in PAPER_TABLE6:
         assert f"| {fs:.1f} |" in md

@@ -36,21 +36,25 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from railsqueal import _tables as tf
 from railsqueal.analysis.peaks import PeakSet
 from railsqueal.analysis.tables import _relative
 from railsqueal.data import paper_table
 from railsqueal.io import dataset_array
-from railsqueal.wheelset.report import _atomic_write, mode_table, paper_table6, parse_paper_label
+from railsqueal.wheelset.report import mode_table, paper_table6, parse_paper_label
 from railsqueal.wheelset.rotation import spin_eigenvalues
 
 __all__ = ["DEFAULTS", "PAPER_ORDER", "rotating_mode_frequencies", "table5", "table6",
-           "write_tables", "paper_peaks", "CAPTIONS"]
+           "write_tables", "paper_peaks", "CAPTIONS", "SPECS", "AMPLITUDE_TOLERANCE_PERCENT"]
 
 #: Table options (the ``analysis`` config section).
 DEFAULTS = {"paper_rounding_hz": 50.0, "nearest_modes": 3, "table6_peaks": "all"}
 #: Row order of the paper's Table 5 (R = 120 m, then 500 m; μ increasing).
 PAPER_ORDER = ("V", "VI", "III", "IV", "VII", "II", "I", "VIII")
 PEAK_PREFIX = "inner/F2"
+#: Tolerance of the amplitude flag of Table 5, % of the paper's (indicative only: the paper
+#: does not state its normalisation).
+AMPLITUDE_TOLERANCE_PERCENT = 50.0
 AMPLITUDE_CAVEAT = ("the paper does not state its amplitude normalisation; ours: single-sided "
                     "amplitude spectrum, Hann, amplitude-corrected (docs/theory/spectra.md)")
 CAPTIONS = {
@@ -143,8 +147,9 @@ def table5(spectra: Mapping[str, Mapping], sim_info: Mapping[str, Mapping],
                "paper_main_frequency_kHz": pp["main"][0] / 1e3 if pp["main"] else np.nan,
                "paper_main_amplitude_kN": pp["main"][1] if pp["main"] else np.nan,
                "paper_secondary_kHz": _khz(pp["secondary"]),
-               "main_frequency_difference_percent": np.nan,
-               "main_amplitude_difference_percent": np.nan,
+               "main_frequency_difference_percent": np.nan, "frequency_tolerance_Hz": np.nan,
+               "main_frequency_flag": "",
+               "main_amplitude_difference_percent": np.nan, "main_amplitude_flag": "",
                "paper_peaks_found": "", "frequency_resolution_Hz": np.nan,
                "agreement": "", "note": ""}
         paper_all = ([pp["main"][0]] if pp["main"] else []) + list(pp["secondary"])
@@ -156,6 +161,7 @@ def table5(spectra: Mapping[str, Mapping], sim_info: Mapping[str, Mapping],
         pk = _peaks(spectra[sim])
         tol = _tolerance(o, pk.resolution_hz)
         row["frequency_resolution_Hz"] = pk.resolution_hz
+        row["frequency_tolerance_Hz"] = tol
         notes = []
         if len(pk) == 0:
             row["agreement"] = "differs" if paper_all else "agrees"
@@ -178,7 +184,9 @@ def table5(spectra: Mapping[str, Mapping], sim_info: Mapping[str, Mapping],
             fp, ap = pp["main"]
             main_ok = abs(fm - fp) <= tol
             row["main_frequency_difference_percent"] = _relative(fm, fp)
+            row["main_frequency_flag"] = tf.flag(fm - fp, tol)
             row["main_amplitude_difference_percent"] = _relative(am, ap)
+            row["main_amplitude_flag"] = tf.flag(_relative(am, ap), AMPLITUDE_TOLERANCE_PERCENT)
             notes.append(f"main: ours {fm / 1e3:.2f} kHz vs paper {fp / 1e3:.1f} kHz "
                          f"({'within' if main_ok else 'DIFFERS beyond'} ±{tol:.0f} Hz)")
             notes.append(f"amplitude ours {am:.3g} kN vs paper {ap:.3g} kN "
@@ -288,8 +296,9 @@ def _nearest_distinct(el: pd.DataFrame, k: int) -> pd.DataFrame:
 #: Columns of Table 6, in order (rows of the paper only leave ours empty).
 TABLE6_COLUMNS = ["simulation", "peak", "squeal_frequency_hz", "rank", "mode", "label",
                   "twin_modes", "n", "mode_frequency_hz", "forward_hz", "backward_hz",
-                  "nearest_branch", "difference_hz", "carrier_mode", "carrier_label",
-                  "carrier_frequency_hz", "carrier_energy_share", "paper_squeal_frequency_hz",
+                  "nearest_branch", "difference_hz", "tolerance_hz", "flag", "carrier_mode",
+                  "carrier_label", "carrier_frequency_hz", "carrier_energy_share",
+                  "paper_squeal_frequency_hz", "paper_difference_percent",
                   "paper_mode_frequency_hz", "paper_mode", "paper_exact_mode", "label_as_paper",
                   "note"]
 
@@ -346,14 +355,18 @@ def table6(spectra: Mapping[str, Mapping], sim_info: Mapping[str, Mapping], mode
                        "label": m["label"], "twin_modes": m["twin_modes"], "n": int(m["n"]),
                        "mode_frequency_hz": float(m["frequency_hz"]),
                        "forward_hz": fwd, "backward_hz": bwd, "nearest_branch": branch,
-                       "difference_hz": float(f - f_seen), **carrier,
-                       "paper_squeal_frequency_hz": np.nan, "paper_mode_frequency_hz": np.nan,
+                       "difference_hz": float(f - f_seen), "tolerance_hz": tol,
+                       "flag": tf.flag(float(f - f_seen), tol), **carrier,
+                       "paper_squeal_frequency_hz": np.nan, "paper_difference_percent": np.nan,
+                       "paper_mode_frequency_hz": np.nan,
                        "paper_mode": "", "paper_exact_mode": "", "label_as_paper": "",
                        "note": ""}
                 if pi is not None:
                     pr = paper.loc[pi]
                     same = _label_matches(pr["mode"], m)
                     row.update({"paper_squeal_frequency_hz": float(pr["squeal_frequency_Hz"]),
+                                "paper_difference_percent": _relative(
+                                    float(f), float(pr["squeal_frequency_Hz"])),
                                 "paper_mode_frequency_hz": float(pr["mode_frequency_Hz"]),
                                 "paper_mode": pr["mode"], "paper_exact_mode": pr["exact_mode"],
                                 "label_as_paper": "yes" if same else "no"})
@@ -392,18 +405,101 @@ def table6(spectra: Mapping[str, Mapping], sim_info: Mapping[str, Mapping], mode
     return frame
 
 
+_T5 = ("Table 5 — Main squeal frequencies of the inner wheel's lateral contact force F2 per "
+       "simulation")
+_T6 = "Table 6 — Wheelset modes nearest to the squeal peaks of the inner wheel's F2"
+_FREQ_TOL = ("the paper's rounding (Table 5 in kHz to one decimal: ±paper_rounding_hz, "
+             "default 50 Hz) plus one frequency bin of ours")
+
+#: Title, caption, tolerance and column headers of Tables 5 and 6.
+SPECS = {
+    "table5_squeal_peaks": tf.TableSpec(
+        title=_T5, caption=CAPTIONS["table5_squeal_peaks"],
+        tolerance=(f"main frequency: flagged BEYOND when |ours − paper| exceeds {_FREQ_TOL} "
+                   "(column 'frequency tolerance'); main amplitude: flagged BEYOND beyond "
+                   f"±{AMPLITUDE_TOLERANCE_PERCENT:g} % of the paper's, indicative only (the "
+                   "paper does not state its normalisation); empty: no paper value or no peak "
+                   "of ours."),
+        columns={
+            "simulation": tf.Column("simulation"),
+            "radius_m": tf.Column("curve radius R [m]"),
+            "friction": tf.Column("friction coefficient μ [1]"),
+            "ours_main_frequency_kHz": tf.Column("ours: main frequency [kHz]"),
+            "paper_main_frequency_kHz": tf.Column("paper: main frequency [kHz]"),
+            "main_frequency_difference_percent": tf.Column(
+                f"main frequency: {tf.RELATIVE_DIFFERENCE}"),
+            "frequency_tolerance_Hz": tf.Column("frequency tolerance [Hz]", _FREQ_TOL),
+            "main_frequency_flag": tf.Column("main frequency: flag",
+                                             "BEYOND when |ours − paper| exceeds the "
+                                             "frequency tolerance, within when not"),
+            "ours_main_amplitude_kN": tf.Column("ours: main amplitude [kN]", AMPLITUDE_CAVEAT),
+            "paper_main_amplitude_kN": tf.Column("paper: main amplitude [kN]"),
+            "main_amplitude_difference_percent": tf.Column(
+                f"main amplitude: {tf.RELATIVE_DIFFERENCE}"),
+            "main_amplitude_flag": tf.Column(
+                f"main amplitude: flag (tolerance {AMPLITUDE_TOLERANCE_PERCENT:g} %)",
+                "indicative only: the paper does not state its amplitude normalisation"),
+            "ours_secondary_kHz": tf.Column("ours: secondary peaks [kHz]"),
+            "paper_secondary_kHz": tf.Column("paper: secondary peaks [kHz]"),
+            "paper_peaks_found": tf.Column("paper's peaks found by ours [found/all]"),
+            "frequency_resolution_Hz": tf.Column("our frequency resolution [Hz]"),
+            "agreement": tf.Column("verdict"),
+            "note": tf.Column("note"),
+        }),
+    "table6_modes": tf.TableSpec(
+        title=_T6, caption=CAPTIONS["table6_modes"],
+        tolerance=(f"a row is flagged BEYOND when |squeal − nearest branch| exceeds {_FREQ_TOL} "
+                   "(column 'tolerance'), within when not; a paper row is matched to a peak "
+                   "of ours within the same tolerance."),
+        columns={
+            "simulation": tf.Column("simulation(s)"),
+            "peak": tf.Column("peak", "main or secondary peak of ours; 'paper only': a row of "
+                              "the paper's Table 6 no peak of ours matches"),
+            "squeal_frequency_hz": tf.Column("ours: squeal frequency [Hz]"),
+            "rank": tf.Column("rank by nearness [1]"),
+            "mode": tf.Column("mode index"),
+            "label": tf.Column("label (n,m,a/r/t) part"),
+            "twin_modes": tf.Column("twin modes", "modes of the same label and frequency "
+                                    "(the same wheel mode on the two wheels), counted once"),
+            "n": tf.Column("nodal diameters n [1]"),
+            "mode_frequency_hz": tf.Column("mode frequency, non-rotating [Hz]"),
+            "forward_hz": tf.Column("forward wave at the contact [Hz]"),
+            "backward_hz": tf.Column("backward wave at the contact [Hz]"),
+            "nearest_branch": tf.Column("branch nearest to the peak"),
+            "difference_hz": tf.Column("squeal − nearest branch [Hz, signed]",
+                                       "our squeal frequency minus the frequency of the "
+                                       "nearest branch (forward, backward or standing)"),
+            "tolerance_hz": tf.Column("tolerance [Hz]", _FREQ_TOL),
+            "flag": tf.Column("flag", "BEYOND when |squeal − nearest branch| exceeds the "
+                              "tolerance: no mode of ours explains the peak"),
+            "carrier_mode": tf.Column("carrier: mode index"),
+            "carrier_label": tf.Column("carrier: label"),
+            "carrier_frequency_hz": tf.Column("carrier: mode frequency [Hz]"),
+            "carrier_energy_share": tf.Column("carrier: share of the modal kinetic energy [1]"),
+            "paper_squeal_frequency_hz": tf.Column("paper: squeal frequency [Hz]"),
+            "paper_difference_percent": tf.Column(f"squeal frequency: {tf.RELATIVE_DIFFERENCE}"),
+            "paper_mode_frequency_hz": tf.Column("paper: mode frequency [Hz]",
+                                                 "the paper's bracketed mode frequency (empty: "
+                                                 "the squeal frequency is the mode's)"),
+            "paper_mode": tf.Column("paper: mode"),
+            "paper_exact_mode": tf.Column("paper: exact mode (bold in the paper)"),
+            "label_as_paper": tf.Column("our label as the paper's"),
+            "note": tf.Column("note"),
+        }),
+}
+
+
 def write_tables(frames: Mapping[str, pd.DataFrame], out_dir: Path,
-                 captions: Mapping[str, str] | None = None) -> list[Path]:
-    """Each table as ``{name}.csv`` and ``{name}.md`` (caption + table), written atomically."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    caps = dict(CAPTIONS, **(captions or {}))
+                 captions: Mapping[str, str] | None = None,
+                 formats=("csv", "md", "html")) -> list[Path]:
+    """Each table as ``{name}.csv``, ``.md`` and ``.html`` (title, caption, tolerance and the
+    headers of :data:`SPECS`), written atomically."""
+    from dataclasses import replace
+
     written = []
     for name, frame in frames.items():
-        written.append(_atomic_write(out_dir / f"{name}.csv",
-                                     frame.to_csv(index=False, float_format="%.6g")))
-        md = (f"# {name}\n\n{caps.get(name, '')}\n\n"
-              + frame.astype(object).where(frame.notna(), None).to_markdown(
-                  index=False, floatfmt=".4g", missingval="") + "\n")
-        written.append(_atomic_write(out_dir / f"{name}.md", md))
+        spec = SPECS[name]
+        if captions and name in captions:
+            spec = replace(spec, caption=captions[name])
+        written += tf.write_table(frame, spec, out_dir, name, formats)
     return written

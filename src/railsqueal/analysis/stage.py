@@ -7,7 +7,7 @@ config schema); :mod:`railsqueal.pipeline` reads and writes the artifacts.
 
 * :func:`run_spectrum` — datasets of ``results/spectra/{S}.h5`` from one simulation artifact
   (layout in its docstring);
-* :func:`write_squeal_tables` — Tables 5 and 6 (CSV + Markdown) from the spectra of all runs;
+* :func:`write_squeal_tables` — Tables 5 and 6 (CSV, Markdown, HTML) from the spectra of all runs;
 * :func:`make_simulation_figures` — Figs. 5, 6, 7 of one simulation;
 * :func:`make_comparison_figures` — Fig. 9 (rotating vs non-rotating pairs) and the overview;
 * :func:`make_mode_figures` — Fig. 8: the wheelset stage's mode-shape figures of the modes
@@ -185,7 +185,7 @@ def _harmonics(ds, prefix) -> list[dict]:
 
 def write_squeal_tables(spectra: Mapping[str, Mapping], sim_attrs: Mapping[str, Mapping],
                         modes: Mapping, out_dir, opts: Mapping | None = None) -> list[Path]:
-    """Tables 5 and 6 (``table5_squeal_peaks``, ``table6_modes``; CSV + Markdown) into
+    """Tables 5 and 6 (``table5_squeal_peaks``, ``table6_modes``; CSV, Markdown, HTML) into
     ``out_dir`` from the spectra (simulation id -> :func:`run_spectrum` datasets), the
     simulations' root attributes and the wheelset-modes datasets."""
     o = options(opts)

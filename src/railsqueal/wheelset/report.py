@@ -33,7 +33,10 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["mode_table", "table6_comparison", "write_report", "parse_paper_label",
-           "paper_table6"]
+           "paper_table6", "MODE_TOLERANCE_PERCENT", "TABLE6_COMPARISON_SPEC"]
+
+#: Tolerance of the flag of the Table 6 comparison: |ours − paper| / paper, %.
+MODE_TOLERANCE_PERCENT = 5.0
 
 _LABEL_RE = re.compile(
     r"^\s*(?P<dir>axial|radial|torsional|tangential)?\s*"
@@ -176,7 +179,7 @@ def table6_comparison(datasets) -> pd.DataFrame:
                "part": lab["part"], "candidates": int(len(cand))}
         if len(cand) == 0:
             rec.update({"our_mode": -1, "our_label": "", "our_frequency_hz": np.nan,
-                        "difference_hz": np.nan, "difference_percent": np.nan,
+                        "difference_hz": np.nan, "difference_percent": np.nan, "flag": "",
                         "note": f"no mode '{want}' among our {len(tab)} modes "
                                 f"(highest {f_top:.0f} Hz); paper {f_p:.0f} Hz"})
         else:
@@ -189,6 +192,7 @@ def table6_comparison(datasets) -> pd.DataFrame:
             rec.update({"our_mode": int(c["mode"]), "our_label": lab_o,
                         "our_frequency_hz": f_o, "difference_hz": f_o - f_p,
                         "difference_percent": dp,
+                        "flag": "BEYOND" if abs(dp) > MODE_TOLERANCE_PERCENT else "within",
                         "note": f"ours {f_o:.0f} Hz vs paper {f_p:.0f} Hz: {dp:+.1f} % "
                                 f"(nearest of {len(cand)} '{want}' modes)"})
         rows.append(rec)
@@ -196,6 +200,44 @@ def table6_comparison(datasets) -> pd.DataFrame:
 
 
 # ----------------------------------------------------------------------------- output
+def _spec():
+    from railsqueal import _tables as tf
+
+    return tf.TableSpec(
+        title="Table 6 modes — our wheelset modes of the labels of the paper's Table 6",
+        caption=("Each row of the paper's Table 6 (Giner-Navarro et al. 2018) beside our "
+                 "nearest mode of the same label. Paper frequency: the bracketed mode "
+                 "frequency where given, else the (bold, exact) squeal frequency. Nothing "
+                 "tuned."),
+        tolerance=(f"a row is flagged BEYOND when |ours − paper| exceeds "
+                   f"{MODE_TOLERANCE_PERCENT:g} % of the paper's frequency, within when not; "
+                   "empty: no mode of ours with the label."),
+        columns={
+            "squeal_frequency_hz": tf.Column("paper: squeal frequency [Hz]"),
+            "paper_mode_frequency_hz": tf.Column("paper: mode frequency [Hz]"),
+            "exact_mode": tf.Column("paper: exact mode (bold in the paper)"),
+            "paper_mode": tf.Column("paper: mode"),
+            "simulations": tf.Column("paper: simulations"),
+            "n": tf.Column("label: nodal diameters n [1]"),
+            "m": tf.Column("label: nodal circles m [1]"),
+            "direction": tf.Column("label: direction (a/r/t)"),
+            "part": tf.Column("label: part"),
+            "candidates": tf.Column("our modes with the label [1]"),
+            "our_mode": tf.Column("ours: mode index"),
+            "our_label": tf.Column("ours: label"),
+            "our_frequency_hz": tf.Column("ours: mode frequency [Hz]"),
+            "difference_hz": tf.Column("ours − paper [Hz, signed]"),
+            "difference_percent": tf.Column(tf.RELATIVE_DIFFERENCE),
+            "flag": tf.Column(f"flag (tolerance {MODE_TOLERANCE_PERCENT:g} %)"),
+            "note": tf.Column("note"),
+        })
+
+
+#: Title, caption, tolerance and headers of ``table6_comparison``.
+TABLE6_COMPARISON_SPEC = _spec()
+
+
+
 def _fmt(v) -> str:
     if isinstance(v, (float, np.floating)):
         if not np.isfinite(v):
@@ -237,11 +279,14 @@ def write_report(datasets, out_dir: Path) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     tab = mode_table(datasets)
     cmp_ = table6_comparison(datasets)
+    from railsqueal._tables import display_frame, render
+
+    spec = TABLE6_COMPARISON_SPEC
     paths = [_atomic_write(out_dir / "modes.csv", tab.to_csv(index=False)),
-             _atomic_write(out_dir / "table6_comparison.csv", cmp_.to_csv(index=False))]
-    short = cmp_[["squeal_frequency_hz", "paper_mode_frequency_hz", "paper_mode",
-                  "simulations", "our_label", "our_frequency_hz", "difference_percent",
-                  "note"]]
+             _atomic_write(out_dir / "table6_comparison.csv", render(cmp_, spec)["csv"])]
+    short = display_frame(cmp_[["squeal_frequency_hz", "paper_mode_frequency_hz", "paper_mode",
+                                "simulations", "our_label", "our_frequency_hz",
+                                "difference_percent", "flag", "note"]], spec)
     md = ("# Wheelset modes\n\n"
           f"{len(tab)} modes (cos/sin partners listed separately; {int(tab['rigid'].sum())} "
           "rigid-body modes). Labels (n, m, a/r/t): n nodal diameters, m nodal circles on the "
@@ -250,9 +295,7 @@ def write_report(datasets, out_dir: Path) -> list[Path]:
           "section mainly rotates); part from the kinetic-energy shares "
           "('combined' when none exceeds 60 %); part_direction is the motion of the "
           "dominating part itself.\n\n"
-          "## Comparison with the paper's Table 6 (Giner-Navarro et al. 2018)\n\n"
-          "Paper frequency: the bracketed mode frequency where given, else the (bold, exact) "
-          "squeal frequency. Ours: the nearest mode with the same label. Nothing tuned.\n\n"
+          f"## {spec.title}\n\n{spec.caption}\n\n**Tolerance.** {spec.tolerance}\n\n"
           + _markdown(short)
           + "\n## All modes\n\n"
           + _markdown(tab[["mode", "frequency_hz", "n", "kind", "m", "direction", "part",
