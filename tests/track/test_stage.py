@@ -92,3 +92,70 @@ def test_section_symmetry_of_modes(short_rail, rail_mesh):
     pm, _ = mf.theta_at(short_rail, -y, z, mirror=True)
     np.testing.assert_allclose(pm[1], -p[1])
     np.testing.assert_allclose(pm[[0, 2]], p[[0, 2]])
+
+
+# ----------------------------------------------------------------------------- receptance
+def test_pole_receptance_equals_the_block_solve(short_rail, rail_mesh):
+    """The receptance from the poles and residues (one eigen-decomposition per block) equals
+    the per-frequency block solve of Eq. (24) at V = 0, damping included."""
+    y, z = contact_point(rail_mesh, 0.0)
+    w = 2 * np.pi * np.array([60.0, 333.0, 1234.5, 2000.0])
+    H0 = mf.modal_receptance(short_rail, y, z, w)
+    H1 = mf.pole_receptance(mf.receptance_poles(short_rail, y, z), w)
+    assert np.abs(H1 - H0).max() < 1e-9 * np.abs(H0).max()
+
+
+def test_receptance_grid_resolves_every_peak(short_rail, rail_mesh):
+    """Issue 14, item 11: every peak of |H| (vertical and lateral, found on a 100 000-point
+    grid) is on the stage's grid (20 log-spaced points + each resonance and its half-power
+    points) within 2 % of its frequency and 5 % of its height; the 20 log-spaced points alone
+    miss most of them."""
+    from scipy.signal import find_peaks
+
+    y, z = contact_point(rail_mesh, 0.0)
+    poles = mf.receptance_poles(short_rail, y, z)
+    grid = mf.receptance_frequencies(poles[0], 50.0, 2000.0, 20)
+    base = np.geomspace(50.0, 2000.0, 20)
+    fine = np.linspace(50.0, 2000.0, 100_000)
+
+    def resolved(freqs, i):
+        top = np.abs(mf.pole_receptance(poles, 2 * np.pi * fine)[:, i, i])
+        h = np.abs(mf.pole_receptance(poles, 2 * np.pi * freqs)[:, i, i])
+        peaks, _ = find_peaks(top)
+        assert len(peaks) >= 5
+        near = [np.abs(freqs - fine[k]) <= 0.02 * fine[k] for k in peaks]
+        return np.array([h[m].max() / top[k] if m.any() else 0.0
+                         for k, m in zip(peaks, near, strict=True)])
+
+    for i in (1, 2):
+        assert resolved(grid, i).min() > 0.95, i
+        assert np.mean(resolved(base, i) > 0.95) < 0.5, i
+    lam = poles[0][poles[0].imag > 0]
+    fd = lam.imag[(lam.imag >= 2 * np.pi * 50.0) & (lam.imag <= 2 * np.pi * 2000.0)] / (2 * np.pi)
+    assert np.all(np.min(np.abs(grid[None, :] - fd[:, None]), axis=1) < 1e-6)
+
+
+def test_receptance_figure_shows_magnitude_phase_and_the_damping(small_stage):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    f = small_stage["receptance_frequency_hz"][0]
+    assert f.size > 20  # the stage's 20 log-spaced points and the resonances below 1 kHz
+    fig = stage.receptance_figure(small_stage, plt)
+    ax_m, ax_p = fig.axes
+    assert ax_m.get_ylabel() == "|receptance| [m/N]" and ax_p.get_ylabel() == "phase [deg]"
+    assert ax_p.get_xlabel() == "frequency f [Hz]"
+    for ax in (ax_m, ax_p):
+        assert [t.get_text() for t in ax.get_legend().get_texts()] == ["vertical", "lateral"]
+        assert all(line.get_xdata().size == f.size for line in ax.get_lines())
+    phase = ax_p.get_lines()[0].get_ydata()
+    assert phase.min() >= -180.0 and phase.max() <= 0.0  # a passive driving-point receptance
+    title = fig._suptitle.get_text()
+    assert "η = 0 (the paper's" in title and f"{f.size} frequency points" in title
+    plt.close(fig)
+    damped = dict(small_stage, rail_loss_factor=(np.array([0.02]), "1", "eta"))
+    fig = stage.receptance_figure(damped, plt)
+    assert "rail loss factor η = 0.02 (track.rail_loss_factor)" in fig._suptitle.get_text()
+    plt.close(fig)

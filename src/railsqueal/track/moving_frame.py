@@ -33,7 +33,8 @@ from railsqueal.fem.waveguide import interpolation_weights
 from railsqueal.track.rail_modes import RailModes
 
 __all__ = ["modal_matrices", "theta_at", "block_slices", "modal_receptance",
-           "direct_receptance", "block_eigenvalues"]
+           "direct_receptance", "block_eigenvalues", "receptance_poles", "pole_receptance",
+           "receptance_frequencies"]
 
 
 def block_slices(modes: RailModes):
@@ -146,6 +147,57 @@ def modal_receptance(modes: RailModes, y: float, z: float, omega: np.ndarray,
             A = K - w * w * np.eye(K.shape[0]) + 1j * w * C
             H[i] += P @ np.linalg.solve(A, P.T)
     return H
+
+
+def receptance_poles(modes: RailModes, y: float, z: float):
+    """Poles and residues of the point receptance at (y, z, x = 0) of the rail at rest (V = 0),
+    with all its damping (bedding, and the rail loss factor when set):
+    ``(lam (N,), L (3, N), R (N, 3))`` with H(ω) = Σ_k L[:, k] R[k, :] / (iω − λ_k)
+    (:func:`pole_receptance`).  Per |k| block the state-space matrix [[0, I], [−K, −C]] of
+    Eq. (24) is diagonalised once, so that the receptance costs O(N) per frequency and can be
+    evaluated on as many frequencies as its peaks need; it equals :func:`modal_receptance` at
+    V = 0 to round-off."""
+    phi, _ = theta_at(modes, y, z, 0.0)
+    mm = modal_matrices(modes)
+    lams, Ls, Rs = [], [], []
+    for sl in block_slices(modes):
+        n = sl.stop - sl.start
+        C = mm["C_W"][sl, sl].toarray()
+        K = np.diag(modes.omega[sl] ** 2)
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
+        lam, V = np.linalg.eig(A)
+        W = np.linalg.solve(V, np.vstack([np.zeros((n, 3)), phi[:, sl].T]))  # V^-1 [0; P^T]
+        lams.append(lam)
+        Ls.append(phi[:, sl] @ V[:n, :])
+        Rs.append(W)
+    if not lams:
+        return np.zeros(0, complex), np.zeros((3, 0), complex), np.zeros((0, 3), complex)
+    return np.concatenate(lams), np.hstack(Ls), np.vstack(Rs)
+
+
+def pole_receptance(poles, omega: np.ndarray) -> np.ndarray:
+    """H (n_omega, 3, 3), m/N, from :func:`receptance_poles` at the angular frequencies."""
+    lam, L, R = poles
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    g = 1.0 / (1j * omega[:, None] - lam[None, :])
+    return np.einsum("ik,fk,kj->fij", L, g, R)
+
+
+def receptance_frequencies(lam: np.ndarray, f_min: float, f_max: float,
+                           n_points: int) -> np.ndarray:
+    """Frequencies (Hz, ascending) on which a receptance with the poles ``lam`` shows its peaks:
+    ``n_points`` log-spaced from ``f_min`` to ``f_max`` plus, for every resonance in the range
+    (pole with Im λ > 0), its damped frequency Im λ/2π and the two half-power points
+    ± (−Re λ)/2π beside it, so that no peak falls between two points however light its
+    damping."""
+    base = np.geomspace(float(f_min), float(f_max), int(n_points))
+    lam = np.asarray(lam)
+    lam = lam[lam.imag > 0]
+    fd = lam.imag / (2 * np.pi)
+    half = np.maximum(-lam.real / (2 * np.pi), 1e-9 * fd)
+    extra = (fd[:, None] + half[:, None] * np.array([-1.0, 0.0, 1.0])[None, :]).ravel()
+    extra = extra[(extra >= f_min) & (extra <= f_max)]
+    return np.unique(np.concatenate([base, extra]))
 
 
 def block_eigenvalues(modes: RailModes, speed: float, damping: bool = True) -> np.ndarray:

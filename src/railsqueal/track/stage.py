@@ -62,9 +62,12 @@ def compute(track_cfg: dict, f_max_hz: float, materials: dict) -> dict:
     modal_coo = mf.modal_matrices(modes)
     yc, zc = contact_point(mesh, cfg["contact_lateral_position_m"])
     phi, dphi = mf.theta_at(modes, yc, zc, 0.0)
-    f = np.linspace(cfg["receptance_f_min_hz"], cfg["receptance_f_max_hz"],
-                    int(cfg["receptance_n_points"]))
-    H = mf.modal_receptance(modes, yc, zc, 2 * np.pi * f)
+    # the receptance with all the rail's damping (bedding, and track.rail_loss_factor when
+    # set), on log-spaced points plus every resonance and its half-power points (its peaks)
+    poles = mf.receptance_poles(modes, yc, zc)
+    f = mf.receptance_frequencies(poles[0], cfg["receptance_f_min_hz"],
+                                  cfg["receptance_f_max_hz"], int(cfg["receptance_n_points"]))
+    H = mf.pole_receptance(poles, 2 * np.pi * f)
     out = {
         "frequency_hz": (modes.frequency_hz, "Hz", "undamped natural frequency of each mode"),
         "wavenumber": (modes.k, "rad/m", "wavenumber k = 2 pi j / L of each mode"),
@@ -80,7 +83,9 @@ def compute(track_cfg: dict, f_max_hz: float, materials: dict) -> dict:
         "dtheta_dx_contact": (dphi, "1/(kg^0.5 m^0.5)",
                               "x-derivative of the mode shapes at the contact point"),
         "contact_point_yz": (np.array([yc, zc]), "m", "contact point (Y, Z) on the rail head"),
-        "receptance_frequency_hz": (f, "Hz", "frequencies of the point receptance"),
+        "receptance_frequency_hz": (f, "Hz", "frequencies of the point receptance: "
+                                    "receptance_n_points log-spaced, plus each resonance in "
+                                    "the range and its half-power points"),
         "receptance_contact": (H, "m/N", "point receptance H[f, i, j] (X, Y, Z) at the contact"),
         "section_properties": (np.array([props["area"], props["I_yy"], props["I_zz"],
                                          props["z_c"]]), "m^2, m^4, m^4, m",
@@ -131,19 +136,52 @@ def make_figures(datasets: dict, out_dir) -> list[Path]:
     p1 = out_dir / "rail_dispersion.png"
     fig.savefig(p1, dpi=120)
     plt.close(fig)
-    fr, H = get("receptance_frequency_hz"), get("receptance_contact")
-    fig, ax = plt.subplots(figsize=(7, 5))
-    ax.loglog(fr, np.abs(H[:, 2, 2]), label="vertical")
-    ax.loglog(fr, np.abs(H[:, 1, 1]), label="lateral")
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("|receptance| (m/N)")
-    ax.set_title("point receptance at the contact point (X = 0)")
-    ax.legend()
-    ax.grid(True, which="both", alpha=0.3)
+    fig = receptance_figure(datasets, plt)
     p2 = out_dir / "rail_receptance.png"
     fig.savefig(p2, dpi=120)
     plt.close(fig)
     return [p1, p2]
+
+
+#: (index in H, name) of the receptance components drawn.
+RECEPTANCE_COMPONENTS = ((2, "vertical"), (1, "lateral"))
+
+
+def receptance_figure(datasets: dict, plt=None):
+    """The point receptance at the contact point, magnitude and phase of the vertical and
+    lateral direct receptances, with the rail's damping named in the title (the rail loss
+    factor η of ``track.rail_loss_factor``, 0 = the paper's rail, damped by its bedding only)
+    and the number of frequency points.  Returns the matplotlib figure (not closed)."""
+    from railsqueal.io import dataset_array
+
+    if plt is None:
+        from railsqueal._plot import pyplot_into
+
+        plt, _ = pyplot_into(".")
+
+    def get(name):
+        return dataset_array(datasets, name)
+
+    src = datasets.datasets if hasattr(datasets, "datasets") else datasets
+    eta = float(np.ravel(get("rail_loss_factor"))[0]) if "rail_loss_factor" in src else 0.0
+    fr, H = get("receptance_frequency_hz"), get("receptance_contact")
+    fig, (ax_m, ax_p) = plt.subplots(2, 1, sharex=True, figsize=(7, 6.5), layout="constrained")
+    for i, name in RECEPTANCE_COMPONENTS:
+        ax_m.loglog(fr, np.abs(H[:, i, i]), lw=0.9, label=name)
+        ax_p.semilogx(fr, np.angle(H[:, i, i], deg=True), lw=0.9, label=name)
+    ax_m.set_ylabel("|receptance| [m/N]")
+    ax_p.set_ylabel("phase [deg]")
+    ax_p.set_ylim(-185.0, 5.0)
+    ax_p.set_yticks([-180, -135, -90, -45, 0])
+    ax_p.set_xlabel("frequency f [Hz]")
+    for ax in (ax_m, ax_p):
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    damping = ("rail loss factor η = 0 (the paper's: bedding damping only)" if eta == 0.0
+               else f"rail loss factor η = {eta:g} (track.rail_loss_factor) and the bedding")
+    fig.suptitle(f"Point receptance of the rail at the contact point (X = 0)\n{damping}; "
+                 f"{fr.size} frequency points (log-spaced + each resonance)", fontsize=9)
+    return fig
 
 
 def modes_from_datasets(datasets: dict) -> rm.RailModes:
