@@ -60,10 +60,19 @@ def _draw(ax_status, ax_trac, sol, title):
     return im
 
 
-def make_figures(out_dir: Path) -> list[Path]:
-    """Draw the steady and non-steady adhesion/slip figures into ``out_dir``; return paths."""
+def _colorbar_and_legend(fig, im, axes):
+    """The traction colour bar and the adhesion/slip legend, placed outside the axes (below
+    them, in space the constrained layout reserves) so that it hides no axis label."""
     from matplotlib.patches import Patch
 
+    fig.colorbar(im, ax=axes[-1], shrink=0.8, label="|q|/(μ p0) [1]")
+    fig.legend(handles=[Patch(color="tab:blue", label="adhesion"),
+                        Patch(color="tab:red", label="slip")], loc="outside lower center",
+               ncol=2)
+
+
+def make_figures(out_dir: Path) -> list[Path]:
+    """Draw the steady and non-steady adhesion/slip figures into ``out_dir``; return paths."""
     from railsqueal._plot import pyplot_into
 
     plt, out_dir = pyplot_into(out_dir)
@@ -76,9 +85,7 @@ def make_figures(out_dir: Path) -> list[Path]:
                            phi=_XI[2] * fac, mu=_MU, G=_G, nu=_NU)
         im = _draw(axes[2 * k], axes[2 * k + 1], sol,
                    f"steady, creepages x {fac} (Table 4 inner wheel)")
-    fig.colorbar(im, ax=axes[-1], shrink=0.8)
-    fig.legend(handles=[Patch(color="tab:blue", label="adhesion"),
-                        Patch(color="tab:red", label="slip")], loc="lower center", ncol=2)
+    _colorbar_and_legend(fig, im, axes)
     p = out_dir / "kalker_steady.png"
     fig.savefig(p, dpi=120)
     plt.close(fig)
@@ -105,9 +112,7 @@ def make_figures(out_dir: Path) -> list[Path]:
         _, step, sol = best[key]
         im = _draw(axes[2 * k], axes[2 * k + 1], sol,
                    f"non-steady, {label} (t = {step * dt * 1e3:.3f} ms)")
-    fig.colorbar(im, ax=axes[-1], shrink=0.8)
-    fig.legend(handles=[Patch(color="tab:blue", label="adhesion"),
-                        Patch(color="tab:red", label="slip")], loc="lower center", ncol=2)
+    _colorbar_and_legend(fig, im, axes)
     p = out_dir / "kalker_nonsteady.png"
     fig.savefig(p, dpi=120)
     plt.close(fig)
