@@ -42,5 +42,6 @@ rule all:
         report_figures(result("figures/wheelset"), "Wheelset modes"),
         report_figures(result("figures/track"), "Rail modes"),
         report_figures(result("figures/contact"), "Tangential contact"),
-        report_tables(rules.tables.output, "Curving (Tables 2-4)"),
+        report_tables(rules.tables.output.tables, "Curving (Tables 2-4)"),
+        report_figures(result("figures/curving"), "Curving (Fig. 3)"),
         report_tables(result("tables/wheelset"), "Wheelset modes"),

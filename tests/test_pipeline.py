@@ -73,6 +73,7 @@ def test_pipeline_builds_rail_curving_and_tables(results):
     for name in ("table2_contact_creepage", "table3_sim1_wheelset", "table4_sim1_wheels"):
         assert (results / f"tables/{name}.csv").exists()
         assert (results / f"tables/{name}.md").exists()
+    assert (results / "figures/curving/fig3_contact_points.png").exists()
     assert (results / "warmup/numba.txt").exists()
     assert len(list((results / "figures/contact").glob("*.png"))) == 2
 
@@ -241,5 +242,6 @@ def test_pipeline_builds_the_squeal_results_and_the_report(workdir, results):
     assert proc.returncode == 0, proc.stderr[-3000:]
     report = (results / "report.html").read_text()
     for name in ("fig7_spectrum_I.png", "table5_squeal_peaks.html", "table6_modes.csv",
-                 "squeal_overview.png", "table2_contact_creepage.csv", "kalker_steady.png"):
+                 "squeal_overview.png", "table2_contact_creepage.csv", "kalker_steady.png",
+                 "fig3_contact_points.png", "rail_receptance.png"):
         assert name in report, name

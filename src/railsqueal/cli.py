@@ -129,7 +129,7 @@ def _run_simulate(cfg, args):
 def _run_tables(cfg, args):
     from railsqueal import pipeline
 
-    return pipeline.run_tables(cfg, args.curving_dir, args.output)
+    return pipeline.run_tables(cfg, args.curving_dir, args.output, args.figures)
 
 
 def _run_spectrum(cfg, args):
@@ -284,6 +284,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_config_args(p)
     p.add_argument("--curving-dir", default="results/curving", type=Path)
     p.add_argument("--output", default="results/tables", type=Path)
+    p.add_argument("--figures", default="results/figures/curving", type=Path,
+                   help="folder for the contact points of the curving states (like Fig. 3)")
     p.set_defaults(func=_stage_command(_run_tables))
 
     p = sub.add_parser(

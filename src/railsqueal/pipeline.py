@@ -58,7 +58,8 @@ STAGE_SOURCES: dict[str, tuple[str, ...]] = {
                  "track/moving_frame.py", "track/stage.py", "track/rail_modes.py",
                  "track/section.py", "fem/waveguide.py", "wheelset/rotation.py",
                  "curving/vehicle.py"),
-    "tables": (*_COMMON_SOURCES, "analysis/*.py", "_tables.py", "data/paper_*"),
+    "tables": (*_COMMON_SOURCES, "analysis/*.py", "_tables.py", "data/paper_*", "_plot.py",
+               "curving/figures.py", "geometry/profiles.py", "data/s1002_*", "data/uic60_*"),
     # post-processing of the simulations (issue 12)
     "spectrum": (*_COMMON_SOURCES, *_SPECTRUM_SOURCES),
     "simulation-figures": (*_COMMON_SOURCES, *_SPECTRUM_SOURCES, "_plot.py",
@@ -341,15 +342,22 @@ def run_simulate(
     return path
 
 
-def run_tables(cfg: Mapping, curving_dir: str | Path, output_dir: str | Path) -> list[Path]:
-    """Stage ``railsqueal tables``: the paper's Tables 2–4, ours beside the paper's."""
+def run_tables(cfg: Mapping, curving_dir: str | Path, output_dir: str | Path,
+               figures_dir: str | Path | None = None) -> list[Path]:
+    """Stage ``railsqueal tables``: the paper's Tables 2–4, ours beside the paper's, and (into
+    ``figures_dir``) the curving states' contact points like the paper's Fig. 3."""
     from railsqueal.analysis import tables
 
     states = {}
     for sim_id in cfg["run"]:
         art = io.read_artifact(Path(curving_dir) / f"{sim_id}.h5", STAGE_SCHEMAS["curving"])
         states[sim_id] = art.datasets
-    return tables.write_tables(tables.curving_tables(states), Path(output_dir))
+    written = tables.write_tables(tables.curving_tables(states), Path(output_dir))
+    if figures_dir is not None:
+        from railsqueal.curving import figures
+
+        written += figures.make_figures(states, Path(figures_dir))
+    return written
 
 
 #: Root attributes of a simulation artifact carried into its spectrum artifact: Tables 5–6 and

@@ -148,3 +148,49 @@ def test_a_column_without_a_header_is_refused():
     with pytest.raises(ValueError, match="no header"):
         tf.render(pd.DataFrame({"ours": [1.0], "secret": [2.0]}), spec)
     assert tf.flag(float("nan"), 1.0) == "" and tf.flag(-2.0, 1.0) == tf.BEYOND
+
+
+def test_fig3_shows_the_curving_contact_points_and_their_yaw():
+    """Issue 14, item 11: the Fig. 3 figure of the curving states marks each simulation's own
+    contact points (wheel s and rail η, mm) beside the paper's, states each yaw in its legend
+    (a single simulation's in the title) and keeps the legend outside the axes."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from railsqueal.curving import figures
+
+    state_i = _synthetic_state()
+    state_iii = dict(_synthetic_state(), **{"wheelset/yaw_angle": np.asarray(-17.05e-3),
+                                           "inner/wheel_lateral_position": np.asarray(0.012)})
+    fig = figures.contact_points_figure({"I": state_i, "III": state_iii}, plt)
+    axes = [ax for ax in fig.axes if ax.get_xlabel()]
+    assert len(axes) == 2
+    (legend,) = fig.legends
+    labels = [t.get_text() for t in legend.get_texts()]
+    assert "Simulation I, ours (ψ = -4.60 mrad, y = -6.20 mm)" in labels
+    assert any(t.startswith("Simulation III, ours (ψ = -17.05 mrad") for t in labels)
+    assert "Simulation I, paper (Tables 2 and 4)" in labels
+    assert "Simulation III, paper (Table 2)" in labels
+    assert "own yaw" in fig._suptitle.get_text()
+    # ours at the state's positions: inner wheel s = +14.3 mm, rail η = +4.8 mm
+    inner = axes[0]
+    (ours_i,) = [ln for ln in inner.get_lines() if ln.get_label().startswith("Simulation I, ours")]
+    np.testing.assert_allclose(ours_i.get_xdata(), [14.3, 4.8])
+    (ours_o,) = [ln for ln in axes[1].get_lines()
+                 if ln.get_label().startswith("Simulation I, ours")]
+    np.testing.assert_allclose(ours_o.get_xdata(), [-33.3, -29.8])
+    (paper_o,) = [ln for ln in axes[1].get_lines()
+                  if ln.get_label() == "Simulation I, paper (Tables 2 and 4)"]
+    np.testing.assert_allclose(paper_o.get_xdata(), [-33.3, -29.8])  # the paper's, our signs
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    box = legend.get_window_extent(renderer)
+    for ax in axes:
+        assert not box.overlaps(ax.get_window_extent(renderer))
+        assert not box.overlaps(ax.xaxis.label.get_window_extent(renderer))
+    plt.close(fig)
+    one = figures.contact_points_figure({"I": state_i}, plt)
+    assert "Simulation I at ψ = -4.60 mrad, y = -6.20 mm" in one._suptitle.get_text()
+    plt.close(one)

@@ -69,6 +69,45 @@ def test_figures(datasets, tmp_path):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_figures_state_the_yaw_and_their_legends_hide_nothing(datasets, tmp_path, monkeypatch):
+    """Issue 14, item 11: every title names the yaw of its sweep, and every legend lies
+    outside the axes it belongs to (it hides no curve, point or label)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    kept = []
+    monkeypatch.setattr(plt, "close", lambda fig=None: kept.append(fig))
+    stage.make_figures(datasets, tmp_path)
+    monkeypatch.undo()
+    points, radius, angle = kept
+    for fig in kept:
+        fig.canvas.draw()
+    renderer = points.canvas.get_renderer()
+    titles = [ax.get_title() for ax in points.axes]
+    assert titles == [f"{side} wheel/rail at yaw ψ = 0.0 mrad (s and η: + field side)"
+                      for side in ("inner", "outer")]
+    (legend,) = points.legends
+    labels = [t.get_text() for t in legend.get_texts()]
+    assert labels[:3] == ["S1002 wheel (s, -F)", "UIC60 rail (offset -35 mm)", "nominal (y = 0)"]
+    assert "y = -6 mm" in labels and "y = +6 mm" in labels
+    for ax in points.axes:
+        assert not legend.get_window_extent(renderer).overlaps(ax.get_window_extent(renderer))
+        assert not legend.get_window_extent(renderer).overlaps(
+            ax.xaxis.label.get_window_extent(renderer))
+    (ax,) = radius.axes
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["yaw ψ = 0.0 mrad",
+                                                                   "yaw ψ = -5.0 mrad"]
+    (ax2,) = angle.axes
+    assert "at yaw ψ = 0.0 mrad" in ax2.get_title()
+    for fig, a in ((radius, ax), (angle, ax2)):
+        r = fig.canvas.get_renderer()
+        assert not a.get_legend().get_window_extent(r).overlaps(a.get_window_extent(r))
+        plt.close(fig)
+    plt.close(points)
+
+
 @pytest.mark.parametrize(
     "cfg, match",
     [

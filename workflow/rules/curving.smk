@@ -53,11 +53,12 @@ rule tables:
     input:
         expand(result("curving/{sim}.h5"), sim=config["run"]),
     output:
-        expand(result("tables/{table}.{ext}"), table=CURVING_TABLES, ext=("csv", "md")),
+        tables=expand(result("tables/{table}.{ext}"), table=CURVING_TABLES, ext=("csv", "md")),
+        figures=directory(result("figures/curving")),
     params:
         **stage_params("tables"),
         curving_dir=lambda w, input: os.path.dirname(input[0]),
-        tables_dir=lambda w, output: os.path.dirname(output[0]),
+        tables_dir=lambda w, output: os.path.dirname(output.tables[0]),
     log:
         log_file("tables/tables.log"),
     benchmark:
@@ -67,4 +68,5 @@ rule tables:
         ENV
     shell:
         "railsqueal tables --stage-config {params.stage_config} "
-        "--curving-dir {params.curving_dir} --output {params.tables_dir} > {log} 2>&1"
+        "--curving-dir {params.curving_dir} --output {params.tables_dir} "
+        "--figures {output.figures} > {log} 2>&1"

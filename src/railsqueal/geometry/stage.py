@@ -265,8 +265,10 @@ def make_figures(datasets: dict, out_dir: Path) -> list[Path]:
     j0 = int(np.argmin(np.abs(psi)))
     paths = []
 
-    # Fig. 3-like: inner and outer wheel/rail with contact points for a few shifts
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    yaw = f"yaw ψ = {psi[j0] * 1e3:.1f} mrad"
+    # Fig. 3-like: inner and outer wheel/rail with contact points for a few shifts (the
+    # curving states' own points: stage `tables`, railsqueal.curving.figures)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 5.2), layout="constrained")
     shifts = [v for v in (-0.006, -0.003, 0.0, 0.003, 0.006) if y[0] <= v <= y[-1]]
     s_w, f_w = a("profiles/wheel_s"), a("profiles/wheel_F")
     y_r, z_r = a("profiles/rail_y"), a("profiles/rail_z")
@@ -293,39 +295,43 @@ def make_figures(datasets: dict, out_dir: Path) -> list[Path]:
             zr = np.interp(abs(er), y_r[y_r >= 0], z_r[y_r >= 0])
             (h,) = ax.plot(sw * 1e3, -fw * 1e3, "s", ms=6, label=f"y = {v * 1e3:+.0f} mm")
             ax.plot(er * 1e3, -zr * 1e3 - 35.0, "s", ms=6, color=h.get_color())
-        ax.set_title(f"{name} wheel/rail (s and eta: + field side)")
+        ax.set_title(f"{name} wheel/rail at {yaw} (s and η: + field side)", fontsize=10)
         ax.set_xlabel("lateral position (mm)")
-        ax.set_ylabel("mm")
+        ax.set_ylabel("height (mm)")
         ax.set_xlim(-75, 65)
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7, loc="outside lower center", ncols=4)
+    fig.suptitle(f"Contact points of the geometry sweep for a few lateral shifts y at {yaw}",
+                 fontsize=10)
     p = out_dir / "geometry_contact_points.png"
     fig.savefig(p, dpi=130)
     plt.close(fig)
     paths.append(p)
 
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
     for j, pj in enumerate(psi):
-        ax.plot(y * 1e3, a("rolling_radius_difference")[j] * 1e3, label=f"yaw {pj * 1e3:.1f} mrad")
+        ax.plot(y * 1e3, a("rolling_radius_difference")[j] * 1e3,
+                label=f"yaw ψ = {pj * 1e3:.1f} mrad")
     ax.set_xlabel("lateral shift y (mm)")
     ax.set_ylabel("Δr = r_inner - r_outer (mm)")
+    ax.set_title("Rolling radius difference at each yaw angle of the sweep", fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     p = out_dir / "geometry_rolling_radius_difference.png"
     fig.savefig(p, dpi=130)
     plt.close(fig)
     paths.append(p)
 
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
     for name in SIDE_NAMES:
-        ax.plot(y * 1e3, np.degrees(a(f"{name}/contact_angle_track")[j0]), label=name)
+        ax.plot(y * 1e3, np.degrees(a(f"{name}/contact_angle_track")[j0]),
+                label=f"{name} wheel")
     ax.set_xlabel("lateral shift y (mm)")
     ax.set_ylabel("contact angle in the track plane (deg)")
+    ax.set_title(f"Contact angle of each wheel at {yaw}", fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     p = out_dir / "geometry_contact_angle.png"
     fig.savefig(p, dpi=130)
     plt.close(fig)
