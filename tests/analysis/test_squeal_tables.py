@@ -206,3 +206,14 @@ def test_no_squeal_run_and_fig8_targets(spectra_runs, modes, sim_factory):
     targets = mode_figure_targets(t6)
     assert (2, 0, "a", "wheel") in [t[:4] for t in targets]
     assert len({t[:4] for t in targets}) == len(targets)
+    # each target names the mode index of its Table 6 row (carrier, else nearest) and the
+    # paper's frequency of the matched row: the figure shows that mode, not another twin
+    main = t6[(t6["peak"] == "main") & (t6["rank"] == 1)]
+    for target in targets:
+        info = target[5]
+        row = main[(main["carrier_mode"] == info["mode"]) | (main["mode"] == info["mode"])]
+        assert len(row), (target, main[["mode", "carrier_mode"]])
+        r = row.iloc[0]
+        want = (r["paper_mode_frequency_hz"] if np.isfinite(r["paper_mode_frequency_hz"])
+                else r["paper_squeal_frequency_hz"])
+        np.testing.assert_equal(info["paper_hz"], want)

@@ -220,3 +220,68 @@ def test_select_mode_and_fallback(out):
     j, note = figures.select_mode(out, 2, 1, "a", "wheel")
     assert (n[j], m[j], d[j], part[j]) == (2, 1, "a", "wheel") and note == ""
     assert 2900 < _raw(out, "frequency_hz")[j] < 3000
+
+
+# ----------------------------------------------------------------------------- Fig. 8 content
+def test_fig8_shows_the_twin_the_comparison_table_names():
+    """Issue 14, item 11: of two (2,0,a) wheel modes 0.05 Hz apart (the same mode on the two
+    wheels) the comparison table names the one nearer to the paper's 1607 Hz; the figure
+    shows that one (the label search alone would take the lower), names its twin and the
+    paper's frequency; a target that fixes the mode (a squeal Table 6 row) keeps it."""
+    ds = _datasets([(1600.00, 2, 0, "a", "wheel"), (1600.05, 2, 0, "a", "wheel"),
+                    (2757.3, 5, 0, "a", "wheel")])
+    cmp_ = report.table6_comparison(ds)
+    named = int(cmp_[cmp_["paper_mode"] == "axial (2,0,a) wheel"].iloc[0]["our_mode"])
+    lowest, _ = figures.select_mode(ds, 2, 0, "a", "wheel")
+    assert named != lowest  # the two rules differ here: the figure must follow the table
+    info = figures.resolve_target(ds, figures.DEFAULT_TARGETS[0])
+    assert info["mode"] == named
+    assert info["paper_hz"] == 1607.0 and info["paper_label"] == "axial (2,0,a) wheel"
+    assert figures.twin_modes(ds, named) == [lowest]
+    fixed = (*figures.DEFAULT_TARGETS[0], {"mode": lowest, "paper_hz": 1607.0})
+    assert figures.resolve_target(ds, fixed)["mode"] == lowest
+
+
+def test_fig8_titles_and_colours_by_the_family_of_the_mode(out):
+    """The Fig. 8(a) figure states ours and the paper's frequency and their difference, and
+    colours by the axial displacement (colour bars on both panels); an axle mode with radial
+    axle motion is coloured by U_r."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cmp_ = report.table6_comparison(out)
+    row = cmp_[cmp_["paper_mode"] == "axial (2,0,a) wheel"].iloc[0]
+    j, f_ours = int(row["our_mode"]), float(row["our_frequency_hz"])
+    fig = figures.mode_figure(out, figures.DEFAULT_TARGETS[0], plt)
+    title = fig._suptitle.get_text()
+    assert title.startswith("Fig. 8(a): axial (2,0,a) wheel mode\n")
+    assert f"ours: mode {j}" in title and f"{f_ours:.0f} Hz" in title
+    d = f_ours - 1607.0
+    assert "paper: 1607 Hz ('axial (2,0,a) wheel'" in title
+    assert f"ours − paper = {d:+.0f} Hz ({100 * d / 1607.0:+.1f} %)" in title
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert "|U_y| (axial) / max" in labels and "U_y (axial) / max, signed" in labels
+    meridian = fig.axes[0]
+    coloured = [c for c in meridian.collections if c.get_array() is not None]
+    assert len(coloured) == 1 and coloured[0].colorbar is not None
+    assert coloured[0].get_array().max() == pytest.approx(1.0, abs=0.05)
+    assert "+Y wheel (web + rim), colour: axial displacement U_y" in [
+        ax.get_title() for ax in fig.axes]
+    plt.close(fig)
+    # Fig. 8(b): no (5,1,a) mode below 3 kHz; the fallback's frequency is not compared
+    fig = figures.mode_figure(out, figures.DEFAULT_TARGETS[1], plt)
+    title = fig._suptitle.get_text()
+    assert "paper: 4819 Hz ('axial (5,1,a) wheel'" in title
+    assert "not compared: no mode of ours with its label" in title and "ours − paper" not in title
+    plt.close(fig)
+    # the lowest axle mode: coloured by the axle's own motion (a -> U_y, r -> U_r)
+    axle = figures.DEFAULT_TARGETS[2]
+    k = figures.resolve_target(out, axle)["mode"]
+    family = str(report.mode_table(out).loc[k, "part_direction"])
+    _, symbol, word = figures.COMPONENTS[family]
+    fig = figures.mode_figure(out, axle, plt)
+    assert f"|{symbol}| ({word}) / max" in [ax.get_ylabel() for ax in fig.axes]
+    assert "paper:" in fig._suptitle.get_text()
+    plt.close(fig)

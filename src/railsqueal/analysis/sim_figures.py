@@ -289,17 +289,23 @@ def squeal_overview(table5, out_dir) -> list[Path]:
 
 
 def mode_figure_targets(table6) -> tuple:
-    """Fig. 8 targets ``(n, m, direction, part, title)`` for
+    """Fig. 8 targets ``(n, m, direction, part, title, info)`` for
     :func:`railsqueal.wheelset.figures.make_mode_figures`: per main peak of the Table 6 frame
     (:func:`railsqueal.analysis.squeal_tables.table6`) the carrier mode, else the nearest one;
-    each label once."""
+    each label once.  ``info`` fixes the mode index Table 6 names (so that the figure shows the
+    same one of a twin pair) and carries the paper's frequency of the matched Table 6 row (its
+    bracketed mode frequency, else its squeal frequency) and label."""
+    import pandas as pd
+
     from railsqueal.wheelset.report import parse_paper_label
 
     rows = table6[(table6["peak"] == "main") & (table6["rank"] == 1)]
     out, seen = [], set()
     for _, r in rows.iterrows():
-        label = r["carrier_label"] if isinstance(r["carrier_label"], str) and r[
-            "carrier_label"] not in ("", "rigid") else r["label"]
+        carrier = isinstance(r["carrier_label"], str) and r["carrier_label"] not in ("",
+                                                                                  "rigid")
+        label = r["carrier_label"] if carrier else r["label"]
+        mode = r["carrier_mode"] if carrier else r["mode"]
         try:
             lab = parse_paper_label(label)
         except ValueError:
@@ -307,7 +313,15 @@ def mode_figure_targets(table6) -> tuple:
         if lab["n"] is None or label in seen:
             continue
         seen.add(label)
+        paper_hz = r["paper_mode_frequency_hz"]
+        if not np.isfinite(paper_hz):
+            paper_hz = r["paper_squeal_frequency_hz"]
+        info = {"mode": int(mode) if pd.notna(mode) else -1,
+                "paper_hz": float(paper_hz),
+                "paper_label": str(r["paper_mode"]) if np.isfinite(paper_hz) else "",
+                "paper_source": "the paper's Table 6 row of this peak (table6_modes)"}
         out.append((lab["n"], lab["m"], lab["direction"], lab["part"],
                     f"Fig. 8: {label}, main squeal peak {r['squeal_frequency_hz']:.0f} Hz of "
-                    f"Simulation {r['simulation']}"))
+                    f"Simulation {r['simulation']} ({'carrier' if carrier else 'nearest'} "
+                    "mode of Table 6)", info))
     return tuple(out)
