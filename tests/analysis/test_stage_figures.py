@@ -121,8 +121,9 @@ def test_comparison_figures_and_tables(tmp_path, spectra_runs, modes, monkeypatc
     _check_png(tmp_path / "squeal_overview.png", sf.FIGSIZE["overview"])
     _check_labels(axes)
     written = stage.write_squeal_tables(spectra, attrs, modes, tmp_path / "tables")
-    assert {p.name for p in written} == {"table5_squeal_peaks.csv", "table5_squeal_peaks.md",
-                                         "table6_modes.csv", "table6_modes.md"}
+    assert {p.name for p in written} == {f"{t}.{e}" for t in ("table5_squeal_peaks",
+                                                               "table6_modes")
+                                         for e in ("csv", "md", "html")}
 
 
 def test_pick_snapshots_stick_and_slip(sim_I):
