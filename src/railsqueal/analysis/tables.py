@@ -36,9 +36,9 @@ TOLERANCE_PERCENT = 5.0
 ABSOLUTE_TOLERANCE = {"rolling_radius": 0.5}
 _TOLERANCE = (f"a row is flagged BEYOND when |ours − paper| exceeds the larger of "
               f"{TOLERANCE_PERCENT:g} % of |paper| and half a unit of the last digit the paper "
-              "prints (its rounding), else within; empty: no paper value. Absolute "
-              "tolerances instead: "
-              + ", ".join(f"{k} ±{v:g}" for k, v in ABSOLUTE_TOLERANCE.items()) + " mm.")
+              "prints (its rounding), else within; empty: no paper value.")
+_TOLERANCE4 = (_TOLERANCE + " Absolute tolerances instead: "
+               + ", ".join(f"{k} ±{v:g}" for k, v in ABSOLUTE_TOLERANCE.items()) + " mm.")
 
 #: (description, unit) of every quantity of Tables 2–4 (conventions: docs/conventions.md).
 QUANTITIES = {
@@ -262,7 +262,7 @@ SPECS = {
         title="Table 4 — Simulation I: contact of the inner and outer wheel of the leading "
               "wheelset",
         caption=_CONVENTIONS + " Creep forces are those on the rail, in each rail's frame with "
-                "the lateral axis to its field side.", tolerance=_TOLERANCE,
+                "the lateral axis to its field side.", tolerance=_TOLERANCE4,
         columns={**_COMMON,
                  **{k: v for side in SIDES for k, v in (
                      (f"ours_{side}", tf.Column(f"ours, {side} wheel")),

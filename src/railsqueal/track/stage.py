@@ -179,7 +179,7 @@ def receptance_figure(datasets: dict, plt=None):
         ax.legend(loc="best", fontsize=8)
     damping = ("rail loss factor η = 0 (the paper's: bedding damping only)" if eta == 0.0
                else f"rail loss factor η = {eta:g} (track.rail_loss_factor) and the bedding")
-    fig.suptitle(f"Point receptance of the rail at the contact point (X = 0)\n{damping}; "
+    fig.suptitle(f"Point receptance of the rail at the contact point (X = 0)\n{damping}\n"
                  f"{fr.size} frequency points (log-spaced + each resonance)", fontsize=9)
     return fig
 
