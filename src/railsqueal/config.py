@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
+import math
 from collections.abc import Iterable, Mapping
 from functools import lru_cache
 from importlib import resources
@@ -79,14 +80,26 @@ def schema() -> dict:
 
 
 def deep_merge(base: Mapping, overlay: Mapping) -> dict:
-    """Recursive merge of mappings; lists and scalars of ``overlay`` replace those of ``base``."""
-    out = copy.deepcopy(dict(base))
+    """``overlay`` merged over a copy of ``base`` exactly as Snakemake merges configurations.
+
+    A port of ``snakemake.utils.update_config`` (what Snakemake applies to each ``--configfile``
+    in turn and to ``--config``; tests/test_config.py compares the two): a mapping of
+    ``overlay`` is merged key by key into the value of ``base``, and replaces it when that
+    value is not a mapping; lists and scalars replace. An *empty* mapping replaces nothing
+    (``key: {}`` over a scalar keeps the scalar), as in Snakemake.
+    """
+    return _update_config(copy.deepcopy(dict(base)), overlay)
+
+
+def _update_config(config: Any, overlay: Mapping) -> Any:
     for key, value in overlay.items():
-        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
-            out[key] = deep_merge(out[key], value)
+        if not isinstance(config, Mapping):
+            config = {}  # a mapping over a non-mapping replaces it (only when it has keys)
+        if isinstance(value, Mapping):
+            config[key] = _update_config(config.get(key, {}), value)
         else:
-            out[key] = copy.deepcopy(value)
-    return out
+            config[key] = copy.deepcopy(value)
+    return config
 
 
 def _resolve(node: dict, root: dict) -> dict:
@@ -203,9 +216,133 @@ def _format_error(error) -> str:
     )
 
 
+def _num(value: Any) -> str:
+    """A value in a message as written in the configuration (no ``np.float64(...)`` reprs)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) and not hasattr(
+            value, "__float__"):
+        return repr(value)
+    return str(value) if isinstance(value, int) else repr(float(value))
+
+
+def _is_num(*values: Any) -> bool:
+    return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+
+
+def _section(cfg: Mapping, name: str) -> Mapping:
+    value = cfg.get(name)
+    return value if isinstance(value, Mapping) else {}
+
+
+def _ordered(errors: list[str], sec: Mapping, section: str, lo: str, hi: str) -> None:
+    """``section.lo`` must be below ``section.hi``."""
+    a, b = sec.get(lo), sec.get(hi)
+    if _is_num(a, b) and a >= b:
+        errors.append(f"{section}.{lo}: value {_num(a)}; expected less than {section}.{hi} "
+                      f"({_num(b)})")
+
+
+def _range_errors(cfg: Mapping) -> list[str]:
+    """Ranges that depend on other keys: frequency and time windows, the table ranges."""
+    errors: list[str] = []
+    track, curving = _section(cfg, "track"), _section(cfg, "curving")
+    _ordered(errors, track, "track", "receptance_f_min_hz", "receptance_f_max_hz")
+    for what, unit in (("lateral_shift", "m"), ("yaw", "mrad")):
+        lo, hi = f"table_{what}_min_{unit}", f"table_{what}_max_{unit}"
+        step = f"table_{what}_step_{unit}"
+        a, b, st = curving.get(lo), curving.get(hi), curving.get(step)
+        if _is_num(a, b, st) and b - a < st:
+            errors.append(f"curving.{hi}: value {_num(b)}; expected at least one step "
+                          f"(curving.{step} = {_num(st)}) above curving.{lo} ({_num(a)})")
+    analysis = _section(cfg, "analysis")
+    _ordered(errors, analysis, "analysis", "min_frequency_hz", "max_frequency_hz")
+    disc = _section(cfg, "discretisation")
+    dt, duration = disc.get("time_step_s"), disc.get("duration_s")
+    if _is_num(dt, duration) and duration < dt:
+        errors.append(f"discretisation.duration_s: value {_num(duration)}; expected at least "
+                      f"one time step (discretisation.time_step_s = {_num(dt)})")
+    transient = analysis.get("transient_s")
+    if _is_num(transient, duration) and transient >= duration:
+        errors.append(f"analysis.transient_s: value {_num(transient)}; expected less than "
+                      f"discretisation.duration_s ({_num(duration)}): the spectra need a record "
+                      "after the transient")
+    return errors
+
+
+#: |h / s| the curving model admits (solver.cant_angle: sin θ = h/s < 1/2, θ < 30°)
+MAX_CANT_RATIO = 0.5
+#: m/s², as in railsqueal.curving.solver
+_G_ACC = 9.81
+
+
+def _cant_errors(cfg: Mapping) -> list[str]:
+    """Zero cant deficiency (V²/R = g h/s) must give a cant the curving model can take."""
+    errors: list[str] = []
+    curving = _section(cfg, "curving")
+    s = curving.get("rail_distance_m", 1.5)
+    entries: list[tuple[str, Any]] = []
+    if isinstance(cfg.get("simulations"), list):
+        entries = [(f"simulations[{i}]", e) for i, e in enumerate(cfg["simulations"])]
+    elif isinstance(cfg.get("simulation"), Mapping):
+        entries = [("simulation", cfg["simulation"])]
+    for where, entry in entries:
+        if not isinstance(entry, Mapping):
+            continue
+        radius, speed = entry.get("radius_m"), entry.get("speed_kmh")
+        if not (_is_num(radius, speed, s) and radius > 0 and s > 0):
+            continue
+        v = speed / 3.6
+        h = s * v * v / (_G_ACC * radius)
+        if h / s >= MAX_CANT_RATIO:
+            v_max = math.sqrt(MAX_CANT_RATIO * _G_ACC * radius) * 3.6
+            errors.append(
+                f"{where}.speed_kmh: value {_num(speed)}; simulation {entry.get('id')!r} on "
+                f"radius_m {_num(radius)} needs a cant h = {h:.3f} m for zero cant deficiency "
+                f"(V²/R = g h/s, s = curving.rail_distance_m = {_num(s)} m); expected "
+                f"h < {MAX_CANT_RATIO * s:.3f} m (s/2, a cant angle below 30°), i.e. "
+                f"speed_kmh < {v_max:.1f} at this radius")
+    return errors
+
+
+#: keys of WheelsetGeometry that come from the geometry section (pipeline.wheelset_section)
+_WHEELSET_FROM_GEOMETRY = {
+    "nominal_radius_m": "geometry.nominal_rolling_radius_m",
+    "taping_line_half_distance_m": "geometry.flange_back_distance_m",
+}
+
+
+def _wheelset_errors(cfg: Mapping) -> list[str]:
+    """The wheelset section's dimensions must make a wheelset (WheelsetGeometry.problems)."""
+    wheelset = cfg.get("wheelset")
+    if not isinstance(wheelset, Mapping):
+        return []
+    from railsqueal.wheelset.geometry import WheelsetGeometry
+
+    geometry = {**section_defaults("geometry"), **_section(cfg, "geometry")}
+    values = {**section_defaults("wheelset"), **wheelset}
+    names = set(WheelsetGeometry.__dataclass_fields__)
+    kwargs = {k: v for k, v in values.items() if k in names}
+    r0, fb = geometry.get("nominal_rolling_radius_m"), geometry.get("flange_back_distance_m")
+    if not (_is_num(r0, fb) and all(
+            _is_num(v) for k, v in kwargs.items() if k != "disc_centres_m")):
+        return []  # a type error, reported by the schema
+    if not (isinstance(kwargs.get("disc_centres_m"), list)
+            and _is_num(*kwargs["disc_centres_m"])):
+        return []
+    kwargs["disc_centres_m"] = tuple(float(c) for c in kwargs["disc_centres_m"])
+    g = WheelsetGeometry(nominal_radius_m=float(r0),
+                         taping_line_half_distance_m=float(fb) / 2 + 0.070, **kwargs)
+    out = []
+    for name, expected in g.problems():
+        key = _WHEELSET_FROM_GEOMETRY.get(name, f"wheelset.{name}")
+        value = geometry[key.split(".")[1]] if name in _WHEELSET_FROM_GEOMETRY else values[name]
+        shown = repr(value) if isinstance(value, list) else _num(value)
+        out.append(f"{key}: value {shown}; {expected}")
+    return out
+
+
 def _semantic_errors(cfg: Mapping) -> list[str]:
     """Cross-field rules that JSON Schema cannot express."""
-    errors: list[str] = []
+    errors: list[str] = _range_errors(cfg) + _cant_errors(cfg) + _wheelset_errors(cfg)
     sims = cfg.get("simulations")
     ids: list[str] = []
     if isinstance(sims, list):
@@ -283,7 +420,19 @@ def read_yaml(path: str | Path) -> dict:
 
 
 def load(*paths: str | Path, overrides: Mapping | None = None) -> dict:
-    """Load YAML file(s), deep-merged in order, then ``overrides``; validate and return."""
+    """Load YAML file(s), deep-merged in order, then ``overrides``; validate and return.
+
+    The merge is Snakemake's (:func:`deep_merge`): ``railsqueal config --configfile
+    config/config.yaml --configfile overlay.yaml`` gives the configuration, and so the verdict,
+    of ``snakemake --configfile overlay.yaml`` (the Snakefile's ``configfile:`` is
+    config/config.yaml) — and ``--config-json`` that of ``--config``.
+    """
+    return validate(merge_files(*paths, overrides=overrides),
+                    source=" + ".join(str(p) for p in paths))
+
+
+def merge_files(*paths: str | Path, overrides: Mapping | None = None) -> dict:
+    """The YAML files deep-merged in order, then ``overrides``, before validation."""
     if not paths:
         raise ConfigError(["no configuration file given"])
     merged: dict = {}
@@ -291,7 +440,7 @@ def load(*paths: str | Path, overrides: Mapping | None = None) -> dict:
         merged = deep_merge(merged, read_yaml(path))
     if overrides:
         merged = deep_merge(merged, overrides)
-    return validate(merged, source=" + ".join(str(p) for p in paths))
+    return merged
 
 
 # --------------------------------------------------------------------------- access and digests

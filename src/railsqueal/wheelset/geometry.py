@@ -129,24 +129,40 @@ class WheelsetGeometry:
         return self.journal_centre_m + self.journal_length_m / 2
 
     def validate(self) -> None:
-        """Refuse impossible geometry with a ValueError naming the parameter."""
+        """Refuse impossible geometry with a ValueError naming the (first) parameter."""
+        problems = self.problems()
+        if problems:
+            name, msg = problems[0]
+            raise ValueError(f"wheelset geometry: {name}={getattr(self, name)!r}: {msg}")
+
+    def problems(self) -> list[tuple[str, str]]:
+        """Every rule the dimensions break, as (parameter, what is expected); [] if none.
+
+        The configuration's validation reports them all (railsqueal.config), the mesher
+        refuses the first (:meth:`validate`).
+        """
         from railsqueal.geometry.profiles import s1002_offset
+
+        found: list[tuple[str, str]] = []
 
         def need(cond, name, msg):
             if not cond:
-                raise ValueError(f"wheelset geometry: {name}={getattr(self, name)!r}: {msg}")
+                found.append((name, msg))
 
         for f in fields(self):
             v = getattr(self, f.name)
             if f.name == "disc_centres_m":
                 continue
             need(np.isfinite(v), f.name, "expected a finite number")
+        if found:
+            return found
         r0 = self.nominal_radius_m
         need(0.2 <= r0 <= 0.7, "nominal_radius_m", "expected 0.2 ... 0.7 m")
         y_tl = self.taping_line_half_distance_m
         need(0.3 <= y_tl <= 1.2, "taping_line_half_distance_m", "expected 0.3 ... 1.2 m")
         need(0.06 < self.rim_outer_s_m <= 0.12, "rim_outer_s_m",
-             "the rim outer face must lie beyond the tread end s = 0.060 m (and <= 0.12 m)")
+             "expected the rim outer face beyond the tread end s = 0.060 m (0.06 < rim_outer_s_m "
+             "<= 0.12)")
         r_tread_end = r0 + float(s1002_offset(0.06))
         need(0 <= self.rim_chamfer_m < 0.5 * (r_tread_end - self.rim_inner_radius_m),
              "rim_chamfer_m", "expected 0 <= chamfer < half the rim thickness")
@@ -168,20 +184,21 @@ class WheelsetGeometry:
             need(t > 0.005, name, "expected a web thickness > 5 mm")
         need(s_fb < self.web_s_rim_m - self.web_thickness_rim_m / 2
              and self.web_s_rim_m + self.web_thickness_rim_m / 2 < self.rim_outer_s_m,
-             "web_s_rim_m", "the web must join the rim between the flange back (s=-0.070) and "
-             "the rim outer face")
+             "web_s_rim_m", "expected the web to join the rim between the flange back (s=-0.070) "
+             "and the rim outer face")
         s_h0 = self.hub_s_centre_m - self.hub_length_m / 2
         s_h1 = self.hub_s_centre_m + self.hub_length_m / 2
         need(s_h0 < self.web_s_hub_m - self.web_thickness_hub_m / 2
              and self.web_s_hub_m + self.web_thickness_hub_m / 2 < s_h1,
-             "web_s_hub_m", "the web must join the hub within its length")
+             "web_s_hub_m", "expected the web to join the hub within its length")
         need(self.hub_length_m > 0, "hub_length_m", "expected > 0")
         y0, y1 = self.hub_y_range
-        need(y0 > 0.05, "hub_s_centre_m", "the two wheel hubs overlap (or cross y = 0)")
+        need(y0 > 0.05, "hub_s_centre_m",
+             "expected the two wheel hubs apart (they overlap or cross y = 0)")
         j0 = self.journal_centre_m - self.journal_length_m / 2
         need(self.journal_length_m > 0, "journal_length_m", "expected > 0")
         need(j0 > y1, "journal_centre_m",
-             f"the journal (starts at y={j0:.4f}) must lie outboard of the hub (ends at "
+             f"expected the journal (starts at y={j0:.4f}) outboard of the hub (ends at "
              f"y={y1:.4f})")
         nd = int(self.disc_count)
         need(nd == self.disc_count and 0 <= nd <= 6, "disc_count", "expected an integer 0 ... 6")
@@ -197,7 +214,7 @@ class WheelsetGeometry:
             need(self.disc_ring_inner_radius_m < self.disc_outer_radius_m,
                  "disc_ring_inner_radius_m", "expected < disc_outer_radius_m")
             need(self.disc_outer_radius_m < r0 - 0.04, "disc_outer_radius_m",
-                 f"a brake disc must be smaller than the wheel (< r0 - 0.04 = {r0 - 0.04:.3f})")
+                 f"expected a brake disc smaller than the wheel (< r0 - 0.04 = {r0 - 0.04:.3f})")
             for name in ("disc_ring_thickness_m", "disc_web_thickness_m", "disc_hub_length_m"):
                 need(getattr(self, name) > 0.005, name, "expected > 5 mm")
             need(self.disc_web_thickness_m <= min(self.disc_ring_thickness_m,
@@ -211,10 +228,13 @@ class WheelsetGeometry:
             cs = sorted(self.disc_centres_m)
             for a, b in zip(cs[:-1], cs[1:], strict=True):
                 need(b - a > 2 * half + 0.005, "disc_centres_m",
-                     f"discs at y={a} and y={b} overlap (need > {2 * half + 0.005:.3f} m apart)")
+                     f"expected discs > {2 * half + 0.005:.3f} m apart (at y={a} and y={b} "
+                     "they overlap)")
             wheel_inner = min(y0, y_tl - 0.070)
-            need(max(abs(c) for c in cs) + half < wheel_inner - 0.005, "disc_centres_m",
-                 f"a disc overlaps a wheel (|y| + {half:.3f} must be < {wheel_inner - 0.005:.3f})")
+            need(not cs or max(abs(c) for c in cs) + half < wheel_inner - 0.005,
+                 "disc_centres_m", f"expected |y| + {half:.3f} < {wheel_inner - 0.005:.3f} "
+                 "(a disc overlaps a wheel)")
+        return found
 
 
 def _wheel_outline(g: WheelsetGeometry, side: int, spacing: float) -> list[Curve]:
