@@ -327,7 +327,7 @@ def test_overlay_verdicts_agree_with_snakemake(tmp_path):
     from snakemake.utils import update_config
 
     overlay = tmp_path / "bad.yaml"
-    overlay.write_text("geometry: {gauge_m: 1.2}\n"
+    overlay.write_text("geometry: {lateral_shift_step_m: 1.0e-9}\n"
                        "track: {receptance_f_min_hz: 6000.0}\n")
     snakemake_config = load_configfile(str(PAPER_CONFIG))
     update_config(snakemake_config, ConfigSettings(configfiles=[overlay]).overwrite_config)

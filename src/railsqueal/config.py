@@ -395,7 +395,13 @@ def validate(cfg: Mapping, source: str = "configuration") -> dict:
         _format_error(e)
         for e in sorted(validator.iter_errors(full), key=lambda e: list(map(str, e.path)))
     ]
+    well_typed = not messages
     messages += _semantic_errors(full)
+    if well_typed:
+        # the resource guard (railsqueal.resources) needs every key present with its type
+        from railsqueal import resources
+
+        messages += resources.check(full)
     if messages:
         raise ConfigError(messages, source)
     return full
