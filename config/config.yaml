@@ -77,7 +77,6 @@ dynamics:                      # time-domain simulation (docs/theory/dynamics.md
   patch_window_s: 0.005
 
 contact:                       # Section 5.1: 0.25 mm rolling x 1 mm lateral
-  tangential_model: kalker
   grid_rolling_m: 2.5e-4
   grid_lateral_inner_m: 1.0e-3
   grid_lateral_outer_m: 1.0e-3

@@ -76,7 +76,6 @@ dynamics:
   patch_window_s: 0.001
 
 contact:
-  tangential_model: kalker
   grid_rolling_m: 5.0e-4
   grid_lateral_inner_m: 1.0e-3
   grid_lateral_outer_m: 1.0e-3

@@ -105,9 +105,15 @@ def test_test_config_is_complete_in_itself():
         (lambda c: c["simulations"][3].update(id="4"), "simulations[3].id", "matching"),
         (lambda c: c["simulations"][4].update(id="I"), "simulations[4].id", "unique"),
         (
-            lambda c: c["contact"].update(tangential_model="carter"),
+            lambda c: c["dynamics"].update(contact_model="carter"),
+            "dynamics.contact_model",
+            "one of 'kalker', 'linear', 'frozen'",
+        ),
+        (
+            # removed (issue 14, item 3): the time loop's model is dynamics.contact_model
+            lambda c: c["contact"].update(tangential_model="kalker"),
             "contact.tangential_model",
-            "one of 'kalker', 'fastsim'",
+            "unknown key",
         ),
         (
             lambda c: c["materials"]["steel"].update(poisson_ratio=0.5),

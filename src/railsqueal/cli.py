@@ -161,12 +161,11 @@ def _run_squeal_figures(cfg, args):
     return pipeline.run_squeal_figures(cfg, args.spectra_dir, args.wheelset, args.output)
 
 
-def _cmd_contact_figures(args) -> int:
+def _run_contact_figures(cfg, args):
     from railsqueal import pipeline
 
-    for path in pipeline.run_contact_figures(args.output):
-        print(f"railsqueal contact-figures: wrote {path}")
-    return 0
+    curving = args.curving or Path(f"results/curving/{args.sim}.h5")
+    return pipeline.run_contact_figures(cfg, args.sim, curving, args.output, args.wheel)
 
 
 def _cmd_warmup(args) -> int:
@@ -343,11 +342,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "contact-figures",
-        help="adhesion/slip map and traction of a steady and a non-steady case (Fig. 6)",
+        help="adhesion/slip map and traction of a steady and a non-steady case (Fig. 6) for "
+        "one wheel's patch of a simulation's curving state",
     )
-    p.add_argument("--output", default="results/figures/contact", type=Path)
-    p.add_argument("--threads", type=int, default=None, help="threads for numba kernels")
-    p.set_defaults(func=_cmd_contact_figures)
+    _add_config_args(p)
+    p.add_argument("--sim", default="I", help="simulation id whose curving state gives the "
+                   "patch (default I, the paper's Fig. 6)")
+    p.add_argument("--wheel", choices=("inner", "outer"), default="inner",
+                   help="which wheel's patch (default inner)")
+    p.add_argument("--curving", type=Path, default=None,
+                   help="curving state (default results/curving/<sim>.h5)")
+    p.add_argument("--output", default="results/figures/contact", type=Path,
+                   help="folder for the figures")
+    p.set_defaults(func=_stage_command(_run_contact_figures))
 
     p = sub.add_parser("warmup", help="compile the numba kernels once, before the fan-out")
     p.add_argument("--output", default="results/warmup/numba.txt", type=Path)

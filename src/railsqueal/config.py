@@ -52,7 +52,10 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     "squeal-tables": ("run", "analysis"),
     "squeal-figures": ("run", "analysis"),
     "warmup": (),
-    "contact-figures": (),
+    # one wheel's patch of a simulation's curving state (whose digest it checks) with the
+    # configured elastic constants, contact grid and time step
+    "contact-figures": ("geometry", "materials", "curving", "vehicle", "contact",
+                        "discretisation.time_step_s"),
 }
 
 

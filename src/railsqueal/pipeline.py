@@ -64,7 +64,7 @@ STAGE_SOURCES: dict[str, tuple[str, ...]] = {
     "squeal-tables": (*_COMMON_SOURCES, *_SQUEAL_TABLE_SOURCES),
     "squeal-figures": (*_COMMON_SOURCES, *_SQUEAL_TABLE_SOURCES, "_plot.py",
                        "analysis/sim_figures.py", "wheelset/figures.py", "fem/gmsh_tools.py"),
-    "contact-figures": ("__init__.py", "_env.py", "pipeline.py", "contact/*.py"),
+    "contact-figures": (*_COMMON_SOURCES, "_plot.py", "contact/*.py"),
     "warmup": ("__init__.py", "_env.py", "warmup.py", "contact/*.py", "curving/creep.py",
                "dynamics/*.py"),
 }
@@ -265,11 +265,6 @@ def run_simulate(
     log = log or sys.stderr
     full = _with_simulations(cfg, sim_id)
     sim = rsconfig.simulation(full, sim_id)
-    if full["contact"]["tangential_model"] != "kalker":
-        raise rsconfig.ConfigError([
-            f"contact.tangential_model: value {full['contact']['tangential_model']!r}; the "
-            "time-domain simulation implements 'kalker' (FASTSIM's transient form is not in "
-            "the time loop yet)"])
     ws = _checked_input(wheelset, "wheelset-modes", full)
     rl = _checked_input(rail, "rail-modes", full)
     cv = _checked_input(curving, "curving", full, sim_id)
@@ -476,8 +471,18 @@ def run_warmup(output: str | Path) -> Path:
     return output
 
 
-def run_contact_figures(out_dir: str | Path) -> list[Path]:
-    """Figures of the tangential contact (adhesion/slip map and traction, like Fig. 6)."""
-    from railsqueal.contact.figures import make_figures
+def run_contact_figures(cfg: Mapping, sim_id: str, curving: str | Path, out_dir: str | Path,
+                        wheel: str = "inner") -> list[Path]:
+    """Stage ``railsqueal contact-figures --sim S``: adhesion/slip map and traction (like
+    Fig. 6) of one wheel's patch of simulation S: F3, curvatures and creepages from its curving
+    state (digest checked), E, ν, the grid and the time step from the configuration."""
+    from railsqueal.contact.figures import STATE_DATASETS, make_figures, patch_from_state
 
-    return make_figures(Path(out_dir))
+    full = _with_simulations(cfg, sim_id)
+    art = _checked_input(curving, "curving", full, sim_id)
+    d = art.datasets
+    state = {name: io.dataset_array(d, f"{wheel}/{name}") for name in STATE_DATASETS}
+    operating = {"friction": io.dataset_array(d, "operating/friction"),
+                 "speed": io.dataset_array(d, "operating/speed")}
+    patch = patch_from_state(state, operating, full, sim_id, wheel)
+    return make_figures(Path(out_dir), patch)

@@ -19,10 +19,11 @@ ENV = "../../envs/railsqueal.yaml"
 SIM_PATTERN = "|".join(sim["id"] for sim in config["simulations"])
 
 
-def stage_params(stage):
-    """What a stage receives: its config subset (as JSON), that subset's digest and the hash
-    of the package sources it depends on. A change of any of them reruns exactly this stage."""
-    subset = rsconfig.stage_subset(config, stage)
+def stage_params(stage, sim=None):
+    """What a stage receives: its config subset (as JSON; with simulation ``sim``'s entry if
+    given), that subset's digest and the hash of the package sources it depends on. A change
+    of any of them reruns exactly this stage."""
+    subset = rsconfig.stage_subset(config, stage, sim)
     return {
         "stage_config": shlex.quote(rsconfig.canonical_json(subset)),
         "config_digest": rsconfig.subset_digest(subset),

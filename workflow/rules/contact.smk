@@ -1,14 +1,19 @@
-# Figures of the tangential contact library: the paper's Simulation I inner-wheel patch,
-# steady and non-steady (adhesion/slip map and traction, like Fig. 6).
+# Figures of the tangential contact library: one wheel's patch of a simulation's curving state
+# (F3, curvatures, creepages; the paper's Simulation I inner wheel when I is run), steady and
+# non-steady (adhesion/slip map and traction, like Fig. 6), with the configured elastic
+# constants, contact grid and time step.
+
+CONTACT_FIGURES_SIM = "I" if "I" in config["run"] else config["run"][0]
 
 
 rule contact_figures:
     input:
-        rules.numba_warmup.output,
+        warmup=rules.numba_warmup.output,
+        curving=f"results/curving/{CONTACT_FIGURES_SIM}.h5",
     output:
         directory("results/figures/contact"),
     params:
-        source_hash=rspipeline.source_hash("contact-figures"),
+        **stage_params("contact-figures", CONTACT_FIGURES_SIM),
     log:
         "logs/contact_figures/contact_figures.log",
     benchmark:
@@ -17,4 +22,6 @@ rule contact_figures:
     conda:
         ENV
     shell:
-        "railsqueal contact-figures --threads {threads} --output {output} > {log} 2>&1"
+        "railsqueal contact-figures --sim " + CONTACT_FIGURES_SIM + " "
+        "--stage-config {params.stage_config} --threads {threads} --curving {input.curving} "
+        "--output {output} > {log} 2>&1"
