@@ -280,8 +280,9 @@ _G_ACC = 9.81
 def _cant_errors(cfg: Mapping) -> list[str]:
     """Zero cant deficiency (V²/R = g h/s) must give a cant the curving model can take."""
     errors: list[str] = []
-    curving = _section(cfg, "curving")
-    s = curving.get("rail_distance_m", 1.5)
+    if not isinstance(cfg.get("curving"), Mapping):
+        return errors  # a stage subset without the curving section: not its concern
+    s = cfg["curving"].get("rail_distance_m", section_defaults("curving")["rail_distance_m"])
     entries: list[tuple[str, Any]] = []
     if isinstance(cfg.get("simulations"), list):
         entries = [(f"simulations[{i}]", e) for i, e in enumerate(cfg["simulations"])]
