@@ -13,6 +13,7 @@ rule contact_figures:
     output:
         directory("results/figures/contact"),
     params:
+        sim=CONTACT_FIGURES_SIM,
         **stage_params("contact-figures", CONTACT_FIGURES_SIM),
     log:
         "logs/contact_figures/contact_figures.log",
@@ -22,6 +23,6 @@ rule contact_figures:
     conda:
         ENV
     shell:
-        "railsqueal contact-figures --sim " + CONTACT_FIGURES_SIM + " "
-        "--stage-config {params.stage_config} --threads {threads} --curving {input.curving} "
+        "railsqueal contact-figures --sim {params.sim} --stage-config {params.stage_config} "
+        "--threads {threads} --curving {input.curving} "
         "--output {output} > {log} 2>&1"
