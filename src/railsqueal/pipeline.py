@@ -21,7 +21,8 @@ from railsqueal import io
 PACKAGE_ROOT = Path(__file__).resolve().parent
 
 #: Files (globs relative to the package root) whose content determines each stage's artifact.
-_COMMON_SOURCES = ("__init__.py", "_env.py", "config.py", "io.py", "pipeline.py", "schemas/*.json")
+_COMMON_SOURCES = ("__init__.py", "_env.py", "config.py", "io.py", "pipeline.py", "progress.py",
+                   "schemas/*.json")
 _GEOMETRY_SOURCES = ("geometry/*.py", "data/geometry_*", "data/manchester_*")
 _CURVING_SOURCES = (
     *_GEOMETRY_SOURCES,
@@ -335,7 +336,9 @@ def run_simulate(
     ckpt.unlink(missing_ok=True)
     print(f"simulate {sim_id}: {steps} steps, CPU {cost['cpu_s']:.1f} s "
           f"({cost['cpu_per_step_ms']:.3f} ms/step: contact {cost['contact_per_step_ms']:.3f}, "
-          f"structural {cost['structural_per_step_ms']:.3f})", file=log)
+          f"structural {cost['structural_per_step_ms']:.3f}); tangential solver sweeps per "
+          f"step: mean {cost['mean_sweeps_inner']:.2f} inner, {cost['mean_sweeps_outer']:.2f} "
+          f"outer, max {cost['max_sweeps']:.0f}", file=log)
     return path
 
 

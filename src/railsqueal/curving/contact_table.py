@@ -183,14 +183,15 @@ def _table_row_1(geom, y, p, elastic):
 
 
 def build_contact_table(geom: TrackWheelset, y: np.ndarray, psi: np.ndarray, elastic=None,
-                        workers: int = 1) -> ContactTable:
+                        workers: int = 1, progress=None) -> ContactTable:
     """Tabulate the contact over the lateral shifts ``y`` and yaw angles ``psi`` (m, rad).
 
     ``elastic=None``: the rigid contact points of ``solve_contact`` with their Hertz
     curvatures. ``elastic=(wheel_load_N, material[, elements_per_semi_axis])``: every wheel's
     contact is the equivalent point of the elastic (non-Hertzian) normal contact of
     :mod:`.elastic_contact` at that vertical wheel load. ``workers`` > 1 spreads the yaw rows
-    over processes.
+    over processes. ``progress``: optional :class:`railsqueal.progress.Progress`, advanced by
+    one per yaw row (in the order the rows finish; the table does not depend on it).
     """
     y = np.asarray(y, dtype=float)
     psi = np.asarray(psi, dtype=float)
@@ -203,14 +204,27 @@ def build_contact_table(geom: TrackWheelset, y: np.ndarray, psi: np.ndarray, ela
     z = np.empty((psi.size, y.size))
     roll = np.empty_like(z)
     pts = np.empty((2, psi.size, y.size, _NF))
-    if int(workers) > 1 and psi.size > 1:
-        from concurrent.futures import ProcessPoolExecutor
 
+    def done(j):
+        if progress is not None:
+            progress.update(1, f"yaw {1e3 * float(psi[j]):.1f} mrad")
+
+    if int(workers) > 1 and psi.size > 1:
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        rows = [None] * psi.size
         with ProcessPoolExecutor(max_workers=int(workers)) as ex:
-            rows = list(ex.map(_table_row, [geom] * psi.size, [y] * psi.size, list(psi),
-                               [elastic] * psi.size))
+            futures = {ex.submit(_table_row, geom, y, float(p), elastic): j
+                       for j, p in enumerate(psi)}
+            for fut in as_completed(futures):
+                j = futures[fut]
+                rows[j] = fut.result()
+                done(j)
     else:
-        rows = [_table_row(geom, y, float(p), elastic) for p in psi]
+        rows = []
+        for j, p in enumerate(psi):
+            rows.append(_table_row(geom, y, float(p), elastic))
+            done(j)
     for j, (zr, rr, pr) in enumerate(rows):
         z[j], roll[j], pts[:, j] = zr, rr, pr
     zone = None

@@ -346,8 +346,25 @@ def _where(u):
 
 
 def solve_curving(vehicle: Vehicle, geometry, op: Operating, material: Material | None = None,
-                  options: CurvingOptions | None = None, u0=None) -> CurvingSolution:
-    """Steady curving by continuation in curvature from straight track (module docstring)."""
+                  options: CurvingOptions | None = None, u0=None,
+                  progress=None) -> CurvingSolution:
+    """Steady curving by continuation in curvature from straight track (module docstring).
+
+    ``progress``: optional :class:`railsqueal.progress.Progress`, advanced once per solve
+    (continuation steps, halvings, predictor, final law) with its radius, function
+    evaluations and max residual.
+    """
+
+    def name(law):
+        return law if isinstance(law, str) else getattr(law, "__name__", repr(law))
+
+    def report(what, k, nfev, rmax, ok=True):
+        if progress is not None:
+            radius = f"{1.0 / k:.1f} m" if k > 0 else "inf"
+            state = "" if ok else " failed, step halved"
+            progress.update(1, f"{what} R = {radius}: {nfev} evaluations, max residual "
+                               f"{rmax:.2e}{state}")
+
     material = material or Material()
     opt = options or CurvingOptions()
     k_target = 0.0 if not math.isfinite(op.radius) else 1.0 / op.radius
@@ -363,6 +380,7 @@ def solve_curving(vehicle: Vehicle, geometry, op: Operating, material: Material 
             ok, un, rmax, nfev, msg = _solve_once(m, u, max(opt.tolerance, 1e-9))
         except ValueError as e:  # outside the contact table etc.
             ok, un, rmax, nfev, msg = False, u, np.inf, 0, str(e)
+        report(f"continuation ({name(opt.continuation_law)})", k_try, nfev, rmax, ok)
         if ok:
             path.append((k_try, "continuation", nfev))
             u, k_done = un, k_try
@@ -387,6 +405,7 @@ def solve_curving(vehicle: Vehicle, geometry, op: Operating, material: Material 
                 raise CurvingError(f"predictor law {opt.predictor_law!r} at R = {op.radius} m: "
                                    f"max residual {rp:.3e}; {msg}")
             path.append((k_target, "predictor", nfp))
+            report(f"predictor ({name(opt.predictor_law)})", k_target, nfp, rp)
             ok, un, rmax, nfev, msg = _broyden(m, u, mp.jacobian(u), opt.tolerance,
                                                opt.max_broyden)
         else:
@@ -399,6 +418,7 @@ def solve_curving(vehicle: Vehicle, geometry, op: Operating, material: Material 
             f"equilibrium from the continuation state (max residual {rmax:.3e} of the axle "
             f"load; {msg}); last state {_where(un)}")
     path.append((k_target, "final", nfev))
+    report(f"final ({name(opt.final_law)})", k_target, nfev, rmax)
     return CurvingSolution(u=un, curvature=k_target, theta=m.th, law=opt.final_law,
                            residual_max=rmax, vehicle=vehicle, operating=op, path=path)
 

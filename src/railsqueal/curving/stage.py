@@ -79,7 +79,14 @@ def table_from_config(cfg, workers: int = 1) -> ContactTable:
     elif c["contact_model"] != "rigid":
         raise ValueError(f"curving.contact_model={c['contact_model']!r}: expected 'elastic' "
                          "or 'rigid'")
-    return build_contact_table(geom, y, psi, elastic=elastic, workers=workers)
+    from railsqueal.progress import task
+
+    with task(f"railsqueal curving-table: {c['contact_model']} contact over {y.size} shifts, "
+              "yaw rows", psi.size, "rows", every_update=True) as bar:
+        table = build_contact_table(geom, y, psi, elastic=elastic, workers=workers,
+                                    progress=bar)
+        bar.close(f"{psi.size * y.size} table nodes, {workers} process(es)")
+    return table
 
 
 def _material(cfg):
@@ -254,5 +261,11 @@ def compute(cfg: dict, sim_id: str, table: ContactTable | None = None) -> dict:
                    friction=float(sim["friction"]), rail_distance=float(c["rail_distance_m"]))
     vehicle = vehicle_from_config(_section(cfg, "vehicle"))
     mat = _material(cfg)
-    sol = solve_curving(vehicle, table, op, mat, options_from_config(cfg))
+    from railsqueal.progress import task
+
+    with task(f"railsqueal curving {sim_id}: solve", None, "solves", every_update=True) as bar:
+        sol = solve_curving(vehicle, table, op, mat, options_from_config(cfg), progress=bar)
+        bar.close(f"equilibrium at R = {op.radius:g} m, mu = {op.friction:g}: max residual "
+                  f"{sol.residual_max:.2e} of the axle load (tolerance "
+                  f"{options_from_config(cfg).tolerance:.0e})")
     return state_datasets(sol, table, mat)

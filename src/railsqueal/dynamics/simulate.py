@@ -241,8 +241,15 @@ def _chunk(run: Run, k1: int) -> tuple[int, int]:
         o["patch_k0"], o["patch_every"], o["patch_n"], a["pq"], a["pstat"], a["pp"])
 
 
-def run(run: Run, *, checkpoint=None, log=sys.stderr) -> Run:
-    """Advance to the end (or raise SimulationError after saving the last good state)."""
+def run(run: Run, *, checkpoint=None, log=None) -> Run:
+    """Advance to the end (or raise SimulationError after saving the last good state).
+
+    Progress (:mod:`railsqueal.progress`, on ``log``, default ``sys.stderr``): a line per
+    chunk of ``progress_interval_s`` simulated seconds with the time reached, the rate, the
+    ETA and the chunk's largest number of tangential solver sweeps (a bar on a terminal).
+    """
+    from railsqueal.progress import Progress
+
     o = run.options
     chunk = max(1, int(round(float(o.get("progress_interval_s", 0.01)) / run.dt)))
     every = max(1, int(round(float(o.get("checkpoint_interval_s", 0.05)) / run.dt)))
@@ -251,6 +258,9 @@ def run(run: Run, *, checkpoint=None, log=sys.stderr) -> Run:
     cpu_prev = run.cost.get("cpu_s", 0.0)
     wall_prev = run.cost.get("wall_s", 0.0)
     next_ckpt = (run.step // every + 1) * every
+    bar = Progress(f"simulate {run.system.sim_id}: time loop", run.n_steps, "steps",
+                   stream=sys.stderr if log is None else log, every_update=True,
+                   initial=run.step)
     while run.step < run.n_steps:
         k1 = min(run.n_steps, run.step + chunk, next_ckpt)
         t_start = time.perf_counter()
@@ -259,6 +269,7 @@ def run(run: Run, *, checkpoint=None, log=sys.stderr) -> Run:
         run.cost["wall_s"] = wall_prev + time.perf_counter() - wall0
         if code != L.OK:
             run.step = k
+            bar.close(f"stopped at step {k}")
             if checkpoint is not None:
                 checkpoint(run)
             what = {L.SOLVER_NOT_CONVERGED: "the tangential solver did not converge",
@@ -269,15 +280,15 @@ def run(run: Run, *, checkpoint=None, log=sys.stderr) -> Run:
                                   f"(t = {k * run.dt * 1e3:.3f} ms): {what}; the last good "
                                   "state is in the checkpoint")
         steps = k1 - run.step
+        sweeps = int(run.arrays["rec"][run.step:k1, :, L.R_ITER].max()) if steps else 0
         run.step = k1
         rate = steps / max(time.perf_counter() - t_start, 1e-9)
-        eta = (run.n_steps - run.step) / max(rate, 1e-9)
-        print(f"simulate {run.system.sim_id}: t = {run.step * run.dt * 1e3:9.3f} ms "
-              f"({100.0 * run.step / run.n_steps:5.1f} %), {rate:8.0f} steps/s, "
-              f"ETA {eta / 60:6.1f} min", file=log, flush=True)
+        bar.update(steps, f"t = {run.step * run.dt * 1e3:.3f} ms, {rate:.0f} steps/s, "
+                          f"max {sweeps} solver sweeps")
         if checkpoint is not None and run.step >= next_ckpt and run.step < run.n_steps:
             checkpoint(run)
             next_ckpt += every
+    bar.close()
     return run
 
 

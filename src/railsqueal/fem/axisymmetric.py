@@ -394,6 +394,8 @@ class HarmonicModes:
     omega2: np.ndarray
     U: np.ndarray
     n_rigid: int = 0
+    #: max relative eigen-residual |K v - w M v| / |w M v| of the elastic modes (0: none)
+    residual_max: float = 0.0
 
     @property
     def frequency_hz(self) -> np.ndarray:
@@ -480,4 +482,17 @@ def solve_harmonic(mats: AxisymmetricMatrices, n: int, kind: str = "c", *,
     V = V / nrm
     U = (T @ V).reshape(mats.n_nodes, 3, -1)
     Uf = _normalise_signs(U.reshape(3 * mats.n_nodes, -1)).reshape(U.shape)
-    return HarmonicModes(n=n, kind=kind, omega2=np.asarray(w), U=Uf, n_rigid=n_rigid)
+    return HarmonicModes(n=n, kind=kind, omega2=np.asarray(w), U=Uf, n_rigid=n_rigid,
+                         residual_max=eigen_residual(K, M, w[n_rigid:], V[:, n_rigid:]))
+
+
+def eigen_residual(K, M, lam: np.ndarray, V: np.ndarray) -> float:
+    """Max relative residual |K v - λ M v| / |λ M v| over the columns (0 for none): the
+    convergence figure of an eigen-solve that the stage logs report."""
+    lam = np.asarray(lam, dtype=float)
+    if lam.size == 0:
+        return 0.0
+    MV = M @ V
+    R = K @ V - MV * lam[None, :]
+    den = np.maximum(np.abs(lam) * np.linalg.norm(MV, axis=0), np.finfo(float).tiny)
+    return float(np.max(np.linalg.norm(R, axis=0) / den))

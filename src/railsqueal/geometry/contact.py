@@ -478,11 +478,12 @@ def two_point_shift(geom: TrackWheelset, side: int, psi: float, y_a: float, y_b:
     return brentq(f, y_a, y_b, xtol=1e-9)
 
 
-def contact_sweep(geom: TrackWheelset, y: np.ndarray, psi: np.ndarray) -> dict:
+def contact_sweep(geom: TrackWheelset, y: np.ndarray, psi: np.ndarray, progress=None) -> dict:
     """Contact geometry over a grid of lateral shifts ``y`` (n_y,) and yaw angles ``psi`` (n_psi,).
 
     Returns a dict of arrays with shape (n_psi, n_y) (per-side arrays: (2, n_psi, n_y), index 0
     inner, 1 outer); secondary-point arrays are NaN where no secondary local minimum exists.
+    ``progress``: optional :class:`railsqueal.progress.Progress`, advanced once per point.
     """
     y = np.asarray(y, dtype=float)
     psi = np.asarray(psi, dtype=float)
@@ -528,6 +529,8 @@ def contact_sweep(geom: TrackWheelset, y: np.ndarray, psi: np.ndarray) -> dict:
                     for f in fields:
                         out["secondary/" + f][side, j, i] = getattr(cs, f)
                 out["two_point"][side, j, i] = int(sol.two_point[side])
+            if progress is not None:
+                progress.update(1, f"yaw {1e3 * float(p):.1f} mrad")
     out["rolling_radius_difference"] = (
         out["primary/rolling_radius"][0] - out["primary/rolling_radius"][1]
     )

@@ -147,7 +147,12 @@ def compute(geometry_cfg: dict) -> dict:
     psi = yaw_mrad * 1e-3
     amps = np.atleast_1d(np.asarray(_get(cfg, "conicity_amplitudes_m"), dtype=float))
     e0 = float(_get(cfg, "conicity_contact_half_distance_m"))
-    res = contact_sweep(geom, y, psi)
+    from railsqueal.progress import note, task
+
+    with task("railsqueal geometry: contact sweep", psi.size * y.size, "points") as bar:
+        res = contact_sweep(geom, y, psi, progress=bar)
+        n_two = int(res["two_point"].sum())
+        bar.close(f"{n_two} two-point contacts (inner + outer)")
     z0 = solve_contact(geom, 0.0, 0.0).z
 
     d: dict = {}
@@ -214,6 +219,9 @@ def compute(geometry_cfg: dict) -> dict:
             "rad",
             f"{name}: contact angle on the branch above the jump shift",
         )
+        shifts = ", ".join(f"{1e3 * v:.3f}" for v in jy[:, 1]) or "none"
+        note(f"railsqueal geometry: {name} wheel: {len(jy)} contact jump(s) located by "
+             f"bisection to 1e-8 m, at y = {shifts} mm")
 
     j0 = int(np.argmin(np.abs(psi)))
     dr0 = res["rolling_radius_difference"][j0]

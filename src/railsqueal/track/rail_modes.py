@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from railsqueal.fem.axisymmetric import eigen_residual
 from railsqueal.fem.waveguide import (
     SectionMesh,
     WaveguideMatrices,
@@ -102,6 +103,8 @@ class RailModes:
     mesh: SectionMesh
     mats: WaveguideMatrices
     rail_loss_factor: float = 0.0
+    #: largest relative eigen-residual |K v - w^2 M v| / |w^2 M v| over the wavenumbers
+    residual_max: float = 0.0
 
     @property
     def n_modes(self) -> int:
@@ -124,7 +127,7 @@ def compute_rail_modes(mesh: SectionMesh, *, youngs_modulus: float, poisson_rati
                        stiffness_per_area, damping_per_area, margin: float = 0.1,
                        j_max: int | None = None, stop_after: int = 3,
                        mats: WaveguideMatrices | None = None,
-                       rail_loss_factor: float = 0.0) -> RailModes:
+                       rail_loss_factor: float = 0.0, progress=None) -> RailModes:
     """All modes of the cyclic rail with f <= f_max_hz (1 + margin).
 
     Wavenumbers j = 0, 1, ... are solved until ``stop_after`` consecutive j have no eigenvalue
@@ -133,6 +136,8 @@ def compute_rail_modes(mesh: SectionMesh, *, youngs_modulus: float, poisson_rati
     rail_loss_factor: eta in [0, 0.5), stored on the result; the modal damping 2 zeta_i omega_i
     = eta omega_i it implies is added by ``moving_frame.modal_matrices`` (the modes themselves,
     being undamped, do not depend on it).
+    ``progress``: optional :class:`railsqueal.progress.Progress`, advanced once per wavenumber
+    with its mode count and relative eigen-residual (the largest: ``RailModes.residual_max``).
     """
     if not (np.isfinite(rail_loss_factor) and 0.0 <= rail_loss_factor < 0.5):
         raise ValueError(f"rail_loss_factor: expected 0 <= eta < 0.5, got {rail_loss_factor}")
@@ -148,6 +153,7 @@ def compute_rail_modes(mesh: SectionMesh, *, youngs_modulus: float, poisson_rati
     mats = mats.with_bedding(KW, CW)
     w_cut = 2 * np.pi * f_max_hz * (1 + margin)
     cols, rows = [], []  # section vectors; mode records
+    res_max = 0.0
     empty = 0
     jj = 0
     while True:
@@ -155,6 +161,10 @@ def compute_rail_modes(mesh: SectionMesh, *, youngs_modulus: float, poisson_rati
             break
         kj = 2 * np.pi * jj / length
         w, V = solve_wavenumber(mats, kj, w_cut)
+        res = eigen_residual(mats.stiffness_real(kj), mats.M, w**2, V) if w.size else 0.0
+        res_max = max(res_max, res)
+        if progress is not None:
+            progress.update(1, f"j = {jj}: {w.size} branches, residual {res:.1e}")
         if w.size == 0:
             empty += 1
             if empty >= stop_after:
@@ -179,4 +189,4 @@ def compute_rail_modes(mesh: SectionMesh, *, youngs_modulus: float, poisson_rati
                      kind=rec[:, 3].astype(np.int64), omega=rec[:, 4],
                      wave_type=rec[:, 5].astype(np.int64), block_ptr=block_ptr, V=Vall,
                      branch_of_mode=rec[:, 6].astype(np.int64), mesh=mesh, mats=mats,
-                     rail_loss_factor=float(rail_loss_factor))
+                     rail_loss_factor=float(rail_loss_factor), residual_max=res_max)

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from railsqueal.config import section_defaults
+from railsqueal.progress import note, task
 from railsqueal.track import moving_frame as mf
 from railsqueal.track import rail_modes as rm
 from railsqueal.track import section as sec
@@ -54,11 +55,18 @@ def compute(track_cfg: dict, f_max_hz: float, materials: dict) -> dict:
         cfg["winkler_vertical_stiffness"], cfg["winkler_vertical_damping"],
         reading=cfg["winkler_reading"], support_spacing=cfg["support_spacing_m"],
         ratio_reading=cfg["tangential_ratio_reading"], foot_width=props["bedding_width"])
-    modes = rm.compute_rail_modes(mesh, youngs_modulus=E, poisson_ratio=nu, density=rho,
-                                  length=cfg["rail_length_m"], f_max_hz=f_max_hz,
-                                  stiffness_per_area=ks, damping_per_area=cs,
-                                  margin=cfg["frequency_margin"],
-                                  rail_loss_factor=cfg["rail_loss_factor"])
+    note(f"railsqueal rail-modes: section mesh of {mesh.nodes.shape[0]} nodes, "
+         f"{mesh.triangles.shape[0]} six-node triangles")
+    with task(f"railsqueal rail-modes: eigen-solves up to {float(f_max_hz):g} Hz "
+              f"(+{100 * cfg['frequency_margin']:g} %)", None, "wavenumbers") as bar:
+        modes = rm.compute_rail_modes(mesh, youngs_modulus=E, poisson_ratio=nu, density=rho,
+                                      length=cfg["rail_length_m"], f_max_hz=f_max_hz,
+                                      stiffness_per_area=ks, damping_per_area=cs,
+                                      margin=cfg["frequency_margin"],
+                                      rail_loss_factor=cfg["rail_loss_factor"], progress=bar)
+        bar.close(f"{modes.n_modes} modes in {modes.block_ptr.size - 1} wavenumber blocks "
+                  f"(j <= {int(modes.j.max()) if modes.n_modes else 0}), max relative "
+                  f"eigen-residual {modes.residual_max:.1e}")
     modal_coo = mf.modal_matrices(modes)
     yc, zc = contact_point(mesh, cfg["contact_lateral_position_m"])
     phi, dphi = mf.theta_at(modes, yc, zc, 0.0)

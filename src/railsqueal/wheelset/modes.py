@@ -66,7 +66,8 @@ def _expand_mirror(hm: ax.HarmonicModes, mirror: np.ndarray, n_half: int, parity
 
 
 def compute_modes(mats: ax.AxisymmetricMatrices, f_max_hz: float, *, n_max: int = 80,
-                  free_body: bool = True, symmetry: dict | None = None) -> ModalBasis:
+                  free_body: bool = True, symmetry: dict | None = None,
+                  progress=None) -> ModalBasis:
     """All 3D modes with f <= f_max_hz (rigid-body modes included).
 
     ``symmetry``: for a mesh that is exactly mirror-symmetric about y = 0 (see
@@ -74,6 +75,8 @@ def compute_modes(mats: ax.AxisymmetricMatrices, f_max_hz: float, *, n_max: int 
     (the first n_half nodes), "mirror": (N,) mirror node map}``: each order is solved on the half
     mesh twice, with the symmetric (U_y = 0 on y = 0) and the antisymmetric (U_r = U_θ = 0)
     conditions — half the size, and the nearly degenerate pairs of the two wheels separated.
+    ``progress``: optional :class:`railsqueal.progress.Progress`, advanced once per order with
+    its mode count and eigen-residual (``info["residual_max"]`` holds the largest).
     """
     if not (np.isfinite(f_max_hz) and f_max_hz > 0):
         raise ValueError(f"f_max_hz: expected a positive frequency, got {f_max_hz!r}")
@@ -89,21 +92,28 @@ def compute_modes(mats: ax.AxisymmetricMatrices, f_max_hz: float, *, n_max: int 
         zc[+1][plane, 2] = True
         zc[-1][plane, 0] = True
         zc[-1][plane, 1] = True
+    res_max = 0.0
     while True:
         kinds = ("c", "s") if n == 0 else ("c",)
         count = 0
+        res_n = 0.0
         for kind in kinds:
             if symmetry is None:
                 hm = ax.solve_harmonic(mats, n, kind, f_max_hz=f_max_hz, free_body=free_body)
                 blocks.append(hm)
                 count += hm.omega2.size
+                res_n = max(res_n, hm.residual_max)
             else:
                 for parity in (+1, -1):
                     hh = ax.solve_harmonic(mh, n, kind, f_max_hz=f_max_hz, free_body=free_body,
                                            zero_components=zc[parity])
                     blocks.append(_expand_mirror(hh, mirror, nh, parity))
                     count += hh.omega2.size
+                    res_n = max(res_n, hh.residual_max)
         per_order[n] = count
+        res_max = max(res_max, res_n)
+        if progress is not None:
+            progress.update(1, f"n = {n}: {count} modes, residual {res_n:.1e}")
         if n >= 1 and count == 0:
             break
         n += 1
@@ -141,7 +151,7 @@ def compute_modes(mats: ax.AxisymmetricMatrices, f_max_hz: float, *, n_max: int 
     return ModalBasis(nodes=mats.nodes, n=ns, kind=kinds, omega2=w2, U=U, rigid=rig,
                       partner=partner, Mbar=mats.Mbar,
                       info={"modes_per_order": per_order, "f_max_hz": float(f_max_hz),
-                            "n_orders": n})
+                            "n_orders": n, "residual_max": res_max})
 
 
 # ----------------------------------------------------------------------------- labels

@@ -11,6 +11,7 @@ import numpy as np
 
 from railsqueal.config import section_defaults
 from railsqueal.fem import axisymmetric as ax
+from railsqueal.progress import note, task
 from railsqueal.wheelset import modes as wmod
 from railsqueal.wheelset import rotation as rot
 from railsqueal.wheelset.geometry import WheelsetGeometry
@@ -118,7 +119,14 @@ def compute(wheelset_cfg: dict | None, f_max_hz: float, materials: dict | None =
                        tread_refine_distance_m=mesh_opts["tread_refine_distance_m"],
                        corner_size_factor=mesh_opts["corner_size_factor"], material=mat)
     mats = ax.assemble(wm.nodes, wm.tri6, wm.E, wm.nu, wm.rho)
-    basis = wmod.compute_modes(mats, float(f_max_hz), symmetry=half_symmetry(wm))
+    note(f"railsqueal wheelset-modes: meridian mesh of {wm.nodes.shape[0]} nodes, "
+         f"{wm.tri6.shape[0]} six-node triangles")
+    with task(f"railsqueal wheelset-modes: eigen-solves up to {float(f_max_hz):g} Hz", None,
+              "orders", every_update=True) as bar:
+        basis = wmod.compute_modes(mats, float(f_max_hz), symmetry=half_symmetry(wm),
+                                   progress=bar)
+        bar.close(f"{basis.n_modes} modes in orders 0..{basis.info['n_orders'] - 1}, max "
+                  f"relative eigen-residual {basis.info['residual_max']:.1e}")
     lab = wmod.label_modes(basis, wm)
     rm = rot.rotation_matrices(basis, rigid_treatment=rigid_treatment)
 
