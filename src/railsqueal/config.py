@@ -42,7 +42,9 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     # subset holds every section that determines them
     "simulate": ("discretisation", "contact", "dynamics", "materials", "geometry", "vehicle",
                  "wheelset", "track", "curving"),
-    "tables": ("run",),
+    # the tables check that every curving state was made with this configuration (digest),
+    # so their subset holds the curving stage's sections and the simulations
+    "tables": ("run", "simulations", "geometry", "materials", "curving", "vehicle"),
     # post-processing (issue 12): they read the simulate/spectrum/wheelset-modes artifacts and
     # check their schema and simulation id (not their digests: the analysis options alone
     # determine what they compute from them; Snakemake reruns them when an input changes)

@@ -265,6 +265,8 @@ def write_artifact(
     import h5py
 
     path = Path(path)
+    if path.is_dir():
+        raise ArtifactError(f"{path}: is a folder; expected the path of the artifact file")
     if "/" not in schema or not schema.startswith("railsqueal."):
         raise ValueError(f"schema: value {schema!r}; expected 'railsqueal.<kind>/<version>'")
     if not datasets:
@@ -333,11 +335,36 @@ def write_artifact(
 # --------------------------------------------------------------------------- reading
 
 
+_HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+
+def is_hdf5(path: str | Path) -> bool:
+    """True if the file starts with the HDF5 signature (at byte 0 or after a user block of
+    512, 1024, 2048, ... bytes), whether or not the rest of it is intact."""
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+        with open(path, "rb") as f:
+            offset = 0
+            while offset + 8 <= size:
+                f.seek(offset)
+                if f.read(8) == _HDF5_SIGNATURE:
+                    return True
+                offset = 512 if offset == 0 else 2 * offset
+    except OSError:
+        return False
+    return False
+
+
 def _open(path: Path):
     import h5py
 
     if not path.exists():
         raise ArtifactError(f"{path}: no such artifact (has its stage run?)")
+    if path.is_dir():
+        raise ArtifactError(f"{path}: a folder, not an artifact (expected an HDF5 file)")
+    if not is_hdf5(path):
+        raise ArtifactError(f"{path}: not an artifact (not an HDF5 file)")
     try:
         return h5py.File(path, "r")
     except OSError as exc:
@@ -429,12 +456,18 @@ def compare_artifacts(a: str | Path, b: str | Path, ignore=VOLATILE_ATTRS) -> li
 
 def describe(path: str | Path) -> str:
     """Human-readable summary of an artifact: what it is and where it came from."""
+    return describe_checked(path)[0]
+
+
+def describe_checked(path: str | Path) -> tuple[str, bool]:
+    """:func:`describe`'s text and whether the artifact passed its integrity check (content
+    digest). A file that cannot be read as an artifact at all raises ArtifactError."""
     art = read_artifact(path, verify=False)
     try:
         read_artifact(path, verify=True)
-        integrity = "content digest verified"
+        integrity, ok = "content digest verified", True
     except ArtifactError as exc:
-        integrity = f"INTEGRITY PROBLEM: {exc}"
+        integrity, ok = f"INTEGRITY PROBLEM: {exc}", False
     lines = [f"{art.path}", f"  schema          {art.schema}", f"  integrity       {integrity}"]
     header = (
         "railsqueal_version",
@@ -460,4 +493,4 @@ def describe(path: str | Path) -> str:
             f"    {name:<40} {shape:>12} {str(data.dtype):>8} [{art.units[name]}]  "
             f"{art.descriptions[name]}"
         )
-    return "\n".join(lines)
+    return "\n".join(lines), ok

@@ -343,14 +343,33 @@ def run_simulate(
 
 
 def run_tables(cfg: Mapping, curving_dir: str | Path, output_dir: str | Path) -> list[Path]:
-    """Stage ``railsqueal tables``: the paper's Tables 2–4, ours beside the paper's."""
+    """Stage ``railsqueal tables``: the paper's Tables 2–4, ours beside the paper's.
+
+    Every curving state must have been made with this configuration (config digest, as every
+    stage checks its inputs); the tables record their provenance: the stage's config digest,
+    the content digest of each curving state they were made from and the git commit.
+    """
     from railsqueal.analysis import tables
 
-    states = {}
+    states, inputs = {}, {}
     for sim_id in cfg["run"]:
-        art = io.read_artifact(Path(curving_dir) / f"{sim_id}.h5", STAGE_SCHEMAS["curving"])
+        path = Path(curving_dir) / f"{sim_id}.h5"
+        art = _checked_input(path, "curving", cfg, sim_id)
         states[sim_id] = art.datasets
-    return tables.write_tables(tables.curving_tables(states), Path(output_dir))
+        inputs[sim_id] = str(art.attrs.get("content_digest"))
+    prov = io.provenance()
+    commit = prov["git_commit"] + (" (with uncommitted changes)" if prov["git_dirty"] else "")
+    provenance = {
+        "config_digest": rsconfig.digest(cfg, "tables"),
+        "input_digests": json.dumps({f"curving/{k}.h5": v for k, v in inputs.items()},
+                                    sort_keys=True),
+        "git_commit": commit,
+        "railsqueal_version": prov["railsqueal_version"],
+        "source_hash": source_hash("tables"),
+    }
+    frames = tables.curving_tables(states)
+    return tables.write_tables(frames, Path(output_dir), provenance=provenance,
+                               row_inputs=inputs)
 
 
 #: Root attributes of a simulation artifact carried into its spectrum artifact: Tables 5–6 and

@@ -147,19 +147,41 @@ def curving_tables(states: Mapping[str, Mapping]) -> dict[str, pd.DataFrame]:
     return out
 
 
-def write_tables(frames: Mapping[str, pd.DataFrame], out_dir: Path) -> list[Path]:
-    """Write each table as CSV and Markdown; returns the written paths."""
+def write_tables(frames: Mapping[str, pd.DataFrame], out_dir: Path,
+                 provenance: Mapping[str, str] | None = None,
+                 row_inputs: Mapping[str, str] | None = None) -> list[Path]:
+    """Write each table as CSV and Markdown; returns the written paths.
+
+    ``provenance`` (name -> value: config digest, input digests, commit, ...) is listed under
+    the Markdown title; ``row_inputs`` (simulation id -> content digest of its curving state)
+    adds to each CSV row the digest of the artifact it was made from (Tables 3–4: Simulation
+    I's), and ``provenance``'s ``config_digest`` and ``git_commit`` become columns of every CSV
+    (the CSV stays one rectangular table that any reader loads).
+    """
     out_dir.mkdir(parents=True, exist_ok=True)
+    provenance = dict(provenance or {})
     written = []
     for name, frame in frames.items():
         csv = out_dir / f"{name}.csv"
         md = out_dir / f"{name}.md"
         tmp_csv, tmp_md = csv.with_suffix(".csv.tmp"), md.with_suffix(".md.tmp")
-        frame.to_csv(tmp_csv, index=False, float_format="%.6g")
+        table = frame.copy()
+        if row_inputs:
+            if "simulation" in table.columns:
+                table["input_content_digest"] = [row_inputs.get(str(s), "")
+                                                 for s in table["simulation"]]
+            elif "I" in row_inputs:  # Tables 3 and 4: Simulation I alone
+                table["input_content_digest"] = row_inputs["I"]
+        for key in ("config_digest", "git_commit"):
+            if key in provenance:
+                table[key] = provenance[key]
+        table.to_csv(tmp_csv, index=False, float_format="%.6g")
+        prov_md = "".join(f"- `{key}`: {value}\n" for key, value in provenance.items())
         tmp_md.write_text(
             f"# {name}\n\nOurs beside the paper's (Giner-Navarro et al. 2018); columns mapped "
             "to the paper's conventions as in docs/conventions.md. `ours_source`: computed by "
             "railsqueal.curving, or prescribed from the paper.\n\n"
+            + (f"Provenance:\n\n{prov_md}\n" if prov_md else "")
             + frame.to_markdown(index=False, floatfmt=".4g")
             + "\n"
         )
