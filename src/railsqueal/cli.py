@@ -156,8 +156,9 @@ def _stage_command(run):
     """A sub-command that loads the config, calls ``run(cfg, args)`` and reports what it wrote."""
 
     def command(args) -> int:
+        cfg = _load_config(args)  # an invalid configuration first: it creates no folder
         _check_outputs(args)
-        written = run(_load_config(args), args)
+        written = run(cfg, args)
         for path in written if isinstance(written, list) else [written]:
             print(f"railsqueal {args.command}: wrote {path}")
         return 0

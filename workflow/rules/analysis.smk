@@ -9,7 +9,8 @@ SQUEAL_TABLES = ["table5_squeal_peaks", "table6_modes"]
 
 rule spectrum:
     input:
-        "results/simulate/{sim}.h5",
+        simulation="results/simulate/{sim}.h5",
+        defined=check_simulation,
     output:
         "results/spectra/{sim}.h5",
     wildcard_constraints:
@@ -24,14 +25,16 @@ rule spectrum:
     conda:
         ENV
     shell:
-        "railsqueal spectrum --sim {wildcards.sim} --stage-config {params.stage_config} "
-        "--threads {threads} --simulation {input} --output {output} > {log} 2>&1"
+        "railsqueal spectrum --sim {wildcards.sim} --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} "
+        "--threads {threads} --simulation {input.simulation} --output {output} > {log} 2>&1"
 
 
 rule simulation_figures:
     input:
         simulation="results/simulate/{sim}.h5",
         spectrum="results/spectra/{sim}.h5",
+        defined=check_simulation,
     output:
         report(
             directory("results/figures/simulations/{sim}"),
@@ -54,7 +57,8 @@ rule simulation_figures:
         ENV
     shell:
         "railsqueal simulation-figures --sim {wildcards.sim} "
-        "--stage-config {params.stage_config} --threads {threads} "
+        "--stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} --threads {threads} "
         "--simulation {input.simulation} --spectrum {input.spectrum} --output {output} "
         "> {log} 2>&1"
 
@@ -100,7 +104,8 @@ rule squeal_tables:
     conda:
         ENV
     shell:
-        "railsqueal squeal-tables --stage-config {params.stage_config} --threads {threads} "
+        "railsqueal squeal-tables --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} --threads {threads} "
         "--spectra-dir results/spectra --wheelset {input.wheelset} --output results/tables "
         "> {log} 2>&1"
 
@@ -127,6 +132,7 @@ rule squeal_figures:
     conda:
         ENV
     shell:
-        "railsqueal squeal-figures --stage-config {params.stage_config} --threads {threads} "
+        "railsqueal squeal-figures --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} --threads {threads} "
         "--spectra-dir results/spectra --wheelset {input.wheelset} --output {output} "
         "> {log} 2>&1"

@@ -1,6 +1,7 @@
 # Shared by every rules file: config validation and the params that trigger reruns.
 
-import shlex
+import os
+from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
 
@@ -16,16 +17,46 @@ config.update(_validated)
 
 # conda: paths are relative to the rules file that uses them.
 ENV = "../../envs/railsqueal.yaml"
-SIM_PATTERN = "|".join(sim["id"] for sim in config["simulations"])
+SIM_IDS = [sim["id"] for sim in config["simulations"]]
+# any name without a slash (but the contact table beside the curving states): an id that is
+# not defined is named by check_simulation (below), not left to "No rule to produce ..."
+SIM_PATTERN = r"(?!contact_table\.)[^/]+"
+# the stage config subsets, one file per digest (written while the workflow is parsed)
+STAGE_CONFIG_DIR = Path(".snakemake/railsqueal/stage_config")
+
+
+def check_simulation(wildcards):
+    """Input function of every per-simulation rule: an undefined simulation id stops the DAG
+    with the valid ids (the rule itself adds no input)."""
+    if wildcards.sim not in SIM_IDS:
+        raise WorkflowError(
+            f"simulation id {wildcards.sim!r} is not defined in the configuration; "
+            f"defined: {', '.join(SIM_IDS)} (config key simulations[].id; `run` selects "
+            "which of them `snakemake` builds by default)")
+    return []
+
+
+def _stage_config_file(stage, subset, digest):
+    """The subset as canonical JSON in a file named by its digest (content-addressed, so it
+    is written once and never changes; an atomic rename guards parallel parses)."""
+    path = STAGE_CONFIG_DIR / f"{stage}-{digest[:16]}.json"
+    if not path.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(rsconfig.canonical_json(subset) + "\n", encoding="utf-8")
+        os.replace(tmp, path)
+    return str(path)
 
 
 def stage_params(stage):
-    """What a stage receives: its config subset (as JSON), that subset's digest and the hash
-    of the package sources it depends on. A change of any of them reruns exactly this stage."""
+    """What a stage receives: its config subset (as a JSON file named by the subset's
+    digest), that digest and the hash of the package sources it depends on. A change of any of
+    them reruns exactly this stage; the command line (and a rerun reason) stays short."""
     subset = rsconfig.stage_subset(config, stage)
+    digest = rsconfig.subset_digest(subset)
     return {
-        "stage_config": shlex.quote(rsconfig.canonical_json(subset)),
-        "config_digest": rsconfig.subset_digest(subset),
+        "stage_config": _stage_config_file(stage, subset, digest),
+        "config_digest": digest,
         "source_hash": rspipeline.source_hash(stage),
     }
 
@@ -36,9 +67,12 @@ def simulation_stage_params(stage):
     def subset(wildcards):
         return rsconfig.stage_subset(config, stage, wildcards.sim)
 
+    def config_file(wildcards):
+        s = subset(wildcards)
+        return _stage_config_file(f"{stage}-{wildcards.sim}", s, rsconfig.subset_digest(s))
+
     return {
-        "stage_config": lambda wc: shlex.quote(rsconfig.canonical_json(subset(wc))),
+        "stage_config": config_file,
         "config_digest": lambda wc: rsconfig.subset_digest(subset(wc)),
         "source_hash": rspipeline.source_hash(stage),
     }
-

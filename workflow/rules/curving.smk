@@ -23,7 +23,8 @@ rule curving_table:
     conda:
         ENV
     shell:
-        "railsqueal curving-table --stage-config {params.stage_config} --threads {threads} "
+        "railsqueal curving-table --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} --threads {threads} "
         "--output {output} > {log} 2>&1"
 
 
@@ -31,6 +32,7 @@ rule curving:
     input:
         warmup=rules.numba_warmup.output,
         table=rules.curving_table.output,
+        defined=check_simulation,
     output:
         "results/curving/{sim}.h5",
     wildcard_constraints:
@@ -45,7 +47,8 @@ rule curving:
     conda:
         ENV
     shell:
-        "railsqueal curving --sim {wildcards.sim} --stage-config {params.stage_config} "
+        "railsqueal curving --sim {wildcards.sim} --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} "
         "--threads {threads} --table {input.table} --output {output} > {log} 2>&1"
 
 
@@ -64,5 +67,6 @@ rule tables:
     conda:
         ENV
     shell:
-        "railsqueal tables --stage-config {params.stage_config} --curving-dir results/curving "
+        "railsqueal tables --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} --curving-dir results/curving "
         "--output results/tables > {log} 2>&1"

@@ -15,5 +15,6 @@ rule geometry:
     conda:
         ENV
     shell:
-        "railsqueal geometry --stage-config {params.stage_config} --threads {threads} "
+        "railsqueal geometry --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} --threads {threads} "
         "--output {output.artifact} --figures {output.figures} > {log} 2>&1"

@@ -10,6 +10,7 @@ rule simulate:
         wheelset="results/wheelset/modes.h5",
         rail="results/track/rail_modes.h5",
         curving="results/curving/{sim}.h5",
+        defined=check_simulation,
     output:
         "results/simulate/{sim}.h5",
     wildcard_constraints:
@@ -24,6 +25,7 @@ rule simulate:
     conda:
         ENV
     shell:
-        "railsqueal simulate --sim {wildcards.sim} --stage-config {params.stage_config} "
+        "railsqueal simulate --sim {wildcards.sim} --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} "
         "--threads {threads} --wheelset {input.wheelset} --rail {input.rail} "
         "--curving {input.curving} --output {output} > {log} 2>&1"

@@ -16,5 +16,6 @@ rule rail_modes:
     conda:
         ENV
     shell:
-        "railsqueal rail-modes --stage-config {params.stage_config} --threads {threads} "
+        "railsqueal rail-modes --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} --threads {threads} "
         "--output {output.artifact} --figures {output.figures} > {log} 2>&1"

@@ -18,6 +18,7 @@ rule wheelset_modes:
     conda:
         ENV
     shell:
-        "railsqueal wheelset-modes --stage-config {params.stage_config} --threads {threads} "
+        "railsqueal wheelset-modes --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} --threads {threads} "
         "--output {output.artifact} --figures {output.figures} --report {output.report} "
         "> {log} 2>&1"
