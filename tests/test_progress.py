@@ -145,3 +145,27 @@ def test_curving_solve_reports_continuation_steps_and_residuals():
     assert re.search(r"R = 1500\.0 m: \d+ evaluations, max residual \d\.\d\de-\d+", steps[-1])
     assert "final" in lines[-2] and lines[-1].endswith("done  " + lines[-2].split("  ")[-1])
     assert np.isfinite(sol.residual_max)
+
+
+def test_time_loop_reports_a_line_per_chunk_with_solver_sweeps(monkeypatch):
+    """simulate's loop through the helper (the chunk kernel replaced: no numba compile)."""
+    from types import SimpleNamespace
+
+    from railsqueal.dynamics import loop as L
+    from railsqueal.dynamics import simulate as dsim
+
+    def fake_chunk(run, k1):
+        run.arrays["rec"][run.step:k1, :, L.R_ITER] = 3 + (run.step // 100)
+        return L.OK, k1
+
+    monkeypatch.setattr(dsim, "_chunk", fake_chunk)
+    run = SimpleNamespace(options={"progress_interval_s": 1e-3, "checkpoint_interval_s": 1.0},
+                          dt=1e-5, step=200, n_steps=500, cost={},
+                          arrays={"rec": np.zeros((500, 2, L.N_REC))},
+                          system=SimpleNamespace(sim_id="T"))
+    out = _io.StringIO()
+    dsim.run(run, log=out)  # resumed at step 200: chunks of 100 steps
+    lines = out.getvalue().splitlines()
+    assert [ln.split()[4] for ln in lines] == ["300/500", "400/500", "500/500"], lines
+    assert "t = 3.000 ms" in lines[0] and "max 5 solver sweeps" in lines[0]
+    assert "ETA" in lines[1] and lines[-1].split("  ")[-2].endswith("done")
