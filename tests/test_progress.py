@@ -118,7 +118,7 @@ def test_curving_table_reports_rows(capsys):
                       "table_yaw_max_mrad": 5.0, "table_yaw_step_mrad": 5.0}
     stage.table_from_config(cfg)
     err = capsys.readouterr().err
-    rows = re.findall(r"yaw rows (\d)/3 rows", err)
+    rows = re.findall(r"shifts per yaw row (\d)/3 rows", err)
     assert rows == ["1", "2", "3"], err
     assert "ETA" in err and "15 table nodes" in err
 

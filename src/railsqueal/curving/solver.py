@@ -358,10 +358,12 @@ def solve_curving(vehicle: Vehicle, geometry, op: Operating, material: Material 
     def name(law):
         return law if isinstance(law, str) else getattr(law, "__name__", repr(law))
 
-    def report(what, k, nfev, rmax, ok=True):
+    def report(what, k, nfev, rmax, ok=True, why=""):
         if progress is not None:
             radius = f"{1.0 / k:.1f} m" if k > 0 else "inf"
-            state = "" if ok else " failed, step halved"
+            why = " ".join(str(why).split())
+            why = why if len(why) <= 100 else why[:99] + "…"
+            state = "" if ok else f"; failed ({why}), step halved"
             progress.update(1, f"{what} R = {radius}: {nfev} evaluations, max residual "
                                f"{rmax:.2e}{state}")
 
@@ -380,7 +382,7 @@ def solve_curving(vehicle: Vehicle, geometry, op: Operating, material: Material 
             ok, un, rmax, nfev, msg = _solve_once(m, u, max(opt.tolerance, 1e-9))
         except ValueError as e:  # outside the contact table etc.
             ok, un, rmax, nfev, msg = False, u, np.inf, 0, str(e)
-        report(f"continuation ({name(opt.continuation_law)})", k_try, nfev, rmax, ok)
+        report(f"continuation ({name(opt.continuation_law)})", k_try, nfev, rmax, ok, msg)
         if ok:
             path.append((k_try, "continuation", nfev))
             u, k_done = un, k_try

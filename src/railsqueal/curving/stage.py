@@ -81,8 +81,8 @@ def table_from_config(cfg, workers: int = 1) -> ContactTable:
                          "or 'rigid'")
     from railsqueal.progress import task
 
-    with task(f"railsqueal curving-table: {c['contact_model']} contact over {y.size} shifts, "
-              "yaw rows", psi.size, "rows", every_update=True) as bar:
+    with task(f"railsqueal curving-table: {c['contact_model']} contact, {y.size} shifts per "
+              "yaw row", psi.size, "rows", every_update=True) as bar:
         table = build_contact_table(geom, y, psi, elastic=elastic, workers=workers,
                                     progress=bar)
         bar.close(f"{psi.size * y.size} table nodes, {workers} process(es)")
@@ -263,7 +263,8 @@ def compute(cfg: dict, sim_id: str, table: ContactTable | None = None) -> dict:
     mat = _material(cfg)
     from railsqueal.progress import task
 
-    with task(f"railsqueal curving {sim_id}: solve", None, "solves", every_update=True) as bar:
+    with task(f"railsqueal curving {sim_id}: continuation from straight track", None, "solves",
+              every_update=True) as bar:
         sol = solve_curving(vehicle, table, op, mat, options_from_config(cfg), progress=bar)
         bar.close(f"equilibrium at R = {op.radius:g} m, mu = {op.friction:g}: max residual "
                   f"{sol.residual_max:.2e} of the axle load (tolerance "
