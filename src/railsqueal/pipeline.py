@@ -21,7 +21,8 @@ from railsqueal import io
 PACKAGE_ROOT = Path(__file__).resolve().parent
 
 #: Files (globs relative to the package root) whose content determines each stage's artifact.
-_COMMON_SOURCES = ("__init__.py", "_env.py", "config.py", "io.py", "pipeline.py", "schemas/*.json")
+_COMMON_SOURCES = ("__init__.py", "_env.py", "config.py", "io.py", "pipeline.py", "progress.py",
+                   "schemas/*.json")
 _GEOMETRY_SOURCES = ("geometry/*.py", "data/geometry_*", "data/manchester_*")
 _CURVING_SOURCES = (
     *_GEOMETRY_SOURCES,
@@ -330,19 +331,40 @@ def run_simulate(
     ckpt.unlink(missing_ok=True)
     print(f"simulate {sim_id}: {steps} steps, CPU {cost['cpu_s']:.1f} s "
           f"({cost['cpu_per_step_ms']:.3f} ms/step: contact {cost['contact_per_step_ms']:.3f}, "
-          f"structural {cost['structural_per_step_ms']:.3f})", file=log)
+          f"structural {cost['structural_per_step_ms']:.3f}); tangential solver sweeps per "
+          f"step: mean {cost['mean_sweeps_inner']:.2f} inner, {cost['mean_sweeps_outer']:.2f} "
+          f"outer, max {cost['max_sweeps']:.0f}", file=log)
     return path
 
 
 def run_tables(cfg: Mapping, curving_dir: str | Path, output_dir: str | Path) -> list[Path]:
-    """Stage ``railsqueal tables``: the paper's Tables 2–4, ours beside the paper's."""
+    """Stage ``railsqueal tables``: the paper's Tables 2–4, ours beside the paper's.
+
+    Every curving state must have been made with this configuration (config digest, as every
+    stage checks its inputs); the tables record their provenance: the stage's config digest,
+    the content digest of each curving state they were made from and the git commit.
+    """
     from railsqueal.analysis import tables
 
-    states = {}
+    states, inputs = {}, {}
     for sim_id in cfg["run"]:
-        art = io.read_artifact(Path(curving_dir) / f"{sim_id}.h5", STAGE_SCHEMAS["curving"])
+        path = Path(curving_dir) / f"{sim_id}.h5"
+        art = _checked_input(path, "curving", cfg, sim_id)
         states[sim_id] = art.datasets
-    return tables.write_tables(tables.curving_tables(states), Path(output_dir))
+        inputs[sim_id] = str(art.attrs.get("content_digest"))
+    prov = io.provenance()
+    commit = prov["git_commit"] + (" (with uncommitted changes)" if prov["git_dirty"] else "")
+    provenance = {
+        "config_digest": rsconfig.digest(cfg, "tables"),
+        "input_digests": json.dumps({f"curving/{k}.h5": v for k, v in inputs.items()},
+                                    sort_keys=True),
+        "git_commit": commit,
+        "railsqueal_version": prov["railsqueal_version"],
+        "source_hash": source_hash("tables"),
+    }
+    frames = tables.curving_tables(states)
+    return tables.write_tables(frames, Path(output_dir), provenance=provenance,
+                               row_inputs=inputs)
 
 
 #: Root attributes of a simulation artifact carried into its spectrum artifact: Tables 5–6 and

@@ -23,6 +23,6 @@ rule contact_figures:
     conda:
         ENV
     shell:
-        "railsqueal contact-figures --sim {params.sim} --stage-config {params.stage_config} "
-        "--threads {threads} --curving {input.curving} "
+        "railsqueal contact-figures --sim {params.sim} --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} --threads {threads} --curving {input.curving} "
         "--output {output} > {log} 2>&1"
