@@ -29,6 +29,8 @@ __all__ = ["Column", "TableSpec", "RELATIVE_DIFFERENCE", "BEYOND", "WITHIN", "fl
 RELATIVE_DIFFERENCE = "(ours − paper)/|paper| [%, signed]"
 #: Values of a flag column.
 BEYOND, WITHIN = "BEYOND", "within"
+#: Provenance columns a writer may append to any table (shown under their own names).
+PROVENANCE_COLUMNS = ("input_content_digest", "config_digest", "git_commit")
 
 
 @dataclass(frozen=True)
@@ -69,11 +71,14 @@ def flag(difference: float, tolerance: float) -> str:
 
 def display_frame(frame: pd.DataFrame, spec: TableSpec) -> pd.DataFrame:
     """``frame`` with the spec's columns, in the spec's order, under their headers."""
-    missing = [c for c in frame.columns if c not in spec.columns]
+    missing = [c for c in frame.columns if c not in spec.columns and c not in
+               PROVENANCE_COLUMNS]
     if missing:
         raise ValueError(f"table {spec.title!r}: columns {missing} have no header")
     cols = [c for c in spec.columns if c in frame.columns]
-    headers = [spec.columns[c].header for c in cols]
+    prov = [c for c in PROVENANCE_COLUMNS if c in frame.columns and c not in spec.columns]
+    headers = [spec.columns[c].header for c in cols] + prov
+    cols += prov
     if len(set(headers)) != len(headers):
         raise ValueError(f"table {spec.title!r}: headers {headers} are not unique")
     out = frame[cols].copy()
@@ -96,8 +101,10 @@ def _definitions(frame: pd.DataFrame, spec: TableSpec) -> list[tuple[str, str]]:
             if c in frame.columns and spec.columns[c].definition]
 
 
-def render(frame: pd.DataFrame, spec: TableSpec) -> dict[str, str]:
-    """``{"csv": ..., "md": ..., "html": ...}`` of the table (see the module docstring)."""
+def render(frame: pd.DataFrame, spec: TableSpec,
+           provenance: Mapping[str, str] | None = None) -> dict[str, str]:
+    """``{"csv": ..., "md": ..., "html": ...}`` of the table (see the module docstring);
+    ``provenance`` (name -> value) is listed under the caption of the Markdown and HTML."""
     shown = display_frame(frame, spec)
     csv = shown.to_csv(index=False, float_format="%.6g")
     rows = [[_cell(v) for v in rec] for rec in shown.itertuples(index=False)]
@@ -105,7 +112,11 @@ def render(frame: pd.DataFrame, spec: TableSpec) -> dict[str, str]:
     def md_escape(text: str) -> str:
         return str(text).replace("|", "\\|")
 
-    md = [f"# {spec.title}", "", spec.caption, "", f"**Tolerance.** {spec.tolerance}", "",
+    prov = dict(provenance or {})
+    md = [f"# {spec.title}", "", spec.caption, ""]
+    if prov:
+        md += ["Provenance:", ""] + [f"- `{k}`: {v}" for k, v in prov.items()] + [""]
+    md += [f"**Tolerance.** {spec.tolerance}", "",
           "| " + " | ".join(md_escape(h) for h in shown.columns) + " |",
           "|" + "---|" * len(shown.columns)]
     md += ["| " + " | ".join(md_escape(v) for v in r) + " |" for r in rows]
@@ -120,7 +131,10 @@ def render(frame: pd.DataFrame, spec: TableSpec) -> dict[str, str]:
             "font-size:13px}} table{border-collapse:collapse} td,th{border:1px solid #bbb;"
             "padding:2px 6px;text-align:left}</style></head><body>"
             f"<h3>{esc(spec.title)}</h3><p>{esc(spec.caption)}</p>"
-            f"<p><b>Tolerance.</b> {esc(spec.tolerance)}</p><table><thead><tr>"
+            + ("<p>Provenance:</p><ul>" + "".join(f"<li><code>{esc(k)}</code>: {esc(str(v))}"
+                                                  "</li>" for k, v in prov.items()) + "</ul>"
+               if prov else "")
+            + f"<p><b>Tolerance.</b> {esc(spec.tolerance)}</p><table><thead><tr>"
             + "".join(f"<th>{esc(h)}</th>" for h in shown.columns)
             + f"</tr></thead><tbody>{body}</tbody></table>"
             + (f"<p><b>Columns.</b></p><ul>{dl}</ul>" if dl else "") + "</body></html>\n")
@@ -142,10 +156,11 @@ def _atomic_write(path: Path, text: str) -> Path:
 
 
 def write_table(frame: pd.DataFrame, spec: TableSpec, out_dir: str | Path, name: str,
-                formats: Sequence[str] = ("csv", "md")) -> list[Path]:
+                formats: Sequence[str] = ("csv", "md"),
+                provenance: Mapping[str, str] | None = None) -> list[Path]:
     """``{name}.{fmt}`` for each of ``formats`` (csv, md, html) into ``out_dir`` (created),
     each written to a temporary beside it and renamed."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    text = render(frame, spec)
+    text = render(frame, spec, provenance)
     return [_atomic_write(out_dir / f"{name}.{fmt}", text[fmt]) for fmt in formats]

@@ -21,7 +21,8 @@ from railsqueal import io
 PACKAGE_ROOT = Path(__file__).resolve().parent
 
 #: Files (globs relative to the package root) whose content determines each stage's artifact.
-_COMMON_SOURCES = ("__init__.py", "_env.py", "config.py", "io.py", "pipeline.py", "schemas/*.json")
+_COMMON_SOURCES = ("__init__.py", "_env.py", "config.py", "io.py", "pipeline.py", "progress.py",
+                   "schemas/*.json")
 _GEOMETRY_SOURCES = ("geometry/*.py", "data/geometry_*", "data/manchester_*")
 _CURVING_SOURCES = (
     *_GEOMETRY_SOURCES,
@@ -67,7 +68,7 @@ STAGE_SOURCES: dict[str, tuple[str, ...]] = {
     "squeal-tables": (*_COMMON_SOURCES, *_SQUEAL_TABLE_SOURCES),
     "squeal-figures": (*_COMMON_SOURCES, *_SQUEAL_TABLE_SOURCES, "_plot.py",
                        "analysis/sim_figures.py", "wheelset/figures.py", "fem/gmsh_tools.py"),
-    "contact-figures": ("__init__.py", "_env.py", "pipeline.py", "contact/*.py"),
+    "contact-figures": (*_COMMON_SOURCES, "_plot.py", "contact/*.py"),
     "warmup": ("__init__.py", "_env.py", "warmup.py", "contact/*.py", "curving/creep.py",
                "dynamics/*.py"),
 }
@@ -268,11 +269,6 @@ def run_simulate(
     log = log or sys.stderr
     full = _with_simulations(cfg, sim_id)
     sim = rsconfig.simulation(full, sim_id)
-    if full["contact"]["tangential_model"] != "kalker":
-        raise rsconfig.ConfigError([
-            f"contact.tangential_model: value {full['contact']['tangential_model']!r}; the "
-            "time-domain simulation implements 'kalker' (FASTSIM's transient form is not in "
-            "the time loop yet)"])
     ws = _checked_input(wheelset, "wheelset-modes", full)
     rl = _checked_input(rail, "rail-modes", full)
     cv = _checked_input(curving, "curving", full, sim_id)
@@ -338,21 +334,42 @@ def run_simulate(
     ckpt.unlink(missing_ok=True)
     print(f"simulate {sim_id}: {steps} steps, CPU {cost['cpu_s']:.1f} s "
           f"({cost['cpu_per_step_ms']:.3f} ms/step: contact {cost['contact_per_step_ms']:.3f}, "
-          f"structural {cost['structural_per_step_ms']:.3f})", file=log)
+          f"structural {cost['structural_per_step_ms']:.3f}); tangential solver sweeps per "
+          f"step: mean {cost['mean_sweeps_inner']:.2f} inner, {cost['mean_sweeps_outer']:.2f} "
+          f"outer, max {cost['max_sweeps']:.0f}", file=log)
     return path
 
 
 def run_tables(cfg: Mapping, curving_dir: str | Path, output_dir: str | Path,
                figures_dir: str | Path | None = None) -> list[Path]:
     """Stage ``railsqueal tables``: the paper's Tables 2–4, ours beside the paper's, and (into
-    ``figures_dir``) the curving states' contact points like the paper's Fig. 3."""
+    ``figures_dir``) the curving states' contact points like the paper's Fig. 3.
+
+    Every curving state must have been made with this configuration (config digest, as every
+    stage checks its inputs); the tables record their provenance: the stage's config digest,
+    the content digest of each curving state they were made from and the git commit.
+    """
     from railsqueal.analysis import tables
 
-    states = {}
+    states, inputs = {}, {}
     for sim_id in cfg["run"]:
-        art = io.read_artifact(Path(curving_dir) / f"{sim_id}.h5", STAGE_SCHEMAS["curving"])
+        path = Path(curving_dir) / f"{sim_id}.h5"
+        art = _checked_input(path, "curving", cfg, sim_id)
         states[sim_id] = art.datasets
-    written = tables.write_tables(tables.curving_tables(states), Path(output_dir))
+        inputs[sim_id] = str(art.attrs.get("content_digest"))
+    prov = io.provenance()
+    commit = prov["git_commit"] + (" (with uncommitted changes)" if prov["git_dirty"] else "")
+    provenance = {
+        "config_digest": rsconfig.digest(cfg, "tables"),
+        "input_digests": json.dumps({f"curving/{k}.h5": v for k, v in inputs.items()},
+                                    sort_keys=True),
+        "git_commit": commit,
+        "railsqueal_version": prov["railsqueal_version"],
+        "source_hash": source_hash("tables"),
+    }
+    frames = tables.curving_tables(states)
+    written = tables.write_tables(frames, Path(output_dir), provenance=provenance,
+                                  row_inputs=inputs)
     if figures_dir is not None:
         from railsqueal.curving import figures
 
@@ -466,8 +483,18 @@ def run_warmup(output: str | Path) -> Path:
     return output
 
 
-def run_contact_figures(out_dir: str | Path) -> list[Path]:
-    """Figures of the tangential contact (adhesion/slip map and traction, like Fig. 6)."""
-    from railsqueal.contact.figures import make_figures
+def run_contact_figures(cfg: Mapping, sim_id: str, curving: str | Path, out_dir: str | Path,
+                        wheel: str = "inner") -> list[Path]:
+    """Stage ``railsqueal contact-figures --sim S``: adhesion/slip map and traction (like
+    Fig. 6) of one wheel's patch of simulation S: F3, curvatures and creepages from its curving
+    state (digest checked), E, ν, the grid and the time step from the configuration."""
+    from railsqueal.contact.figures import STATE_DATASETS, make_figures, patch_from_state
 
-    return make_figures(Path(out_dir))
+    full = _with_simulations(cfg, sim_id)
+    art = _checked_input(curving, "curving", full, sim_id)
+    d = art.datasets
+    state = {name: io.dataset_array(d, f"{wheel}/{name}") for name in STATE_DATASETS}
+    operating = {"friction": io.dataset_array(d, "operating/friction"),
+                 "speed": io.dataset_array(d, "operating/speed")}
+    patch = patch_from_state(state, operating, full, sim_id, wheel)
+    return make_figures(Path(out_dir), patch)

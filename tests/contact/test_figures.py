@@ -43,7 +43,10 @@ def test_contact_figure_legends_hide_no_axis_label(tmp_path, monkeypatch):
     monkeypatch.setattr(figures, "NonSteadyKalker", _FakeNonSteady)
     kept = []
     monkeypatch.setattr(plt, "close", lambda fig=None: kept.append(fig))
-    paths = figures.make_figures(tmp_path)
+    patch = figures.FigurePatch(simulation="I", wheel="inner", F3=52e3, A=1.075, B=1.649,
+                                xi1=0.0037, xi2=0.0046, spin=0.021, mu=0.4, speed=22.18,
+                                E=2.1e11, nu=0.3, dx=2.5e-4, dy=1e-3, dt=5e-6)
+    paths = figures.make_figures(tmp_path, patch)
     assert [p.name for p in paths] == ["kalker_steady.png", "kalker_nonsteady.png"]
     assert len(kept) == 2
     monkeypatch.undo()

@@ -9,7 +9,8 @@ SQUEAL_TABLES = ["table5_squeal_peaks", "table6_modes"]
 
 rule spectrum:
     input:
-        result("simulate/{sim}.h5"),
+        simulation=result("simulate/{sim}.h5"),
+        defined=check_simulation,
     output:
         result("spectra/{sim}.h5"),
     wildcard_constraints:
@@ -24,14 +25,16 @@ rule spectrum:
     conda:
         ENV
     shell:
-        "railsqueal spectrum --sim {wildcards.sim} --stage-config {params.stage_config} "
-        "--threads {threads} --simulation {input} --output {output} > {log} 2>&1"
+        "railsqueal spectrum --sim {wildcards.sim} --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} "
+        "--threads {threads} --simulation {input.simulation} --output {output} > {log} 2>&1"
 
 
 rule simulation_figures:
     input:
         simulation=result("simulate/{sim}.h5"),
         spectrum=result("spectra/{sim}.h5"),
+        defined=check_simulation,
     output:
         report(
             directory(result("figures/simulations/{sim}")),
@@ -54,7 +57,8 @@ rule simulation_figures:
         ENV
     shell:
         "railsqueal simulation-figures --sim {wildcards.sim} "
-        "--stage-config {params.stage_config} --threads {threads} "
+        "--stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} --threads {threads} "
         "--simulation {input.simulation} --spectrum {input.spectrum} --output {output} "
         "> {log} 2>&1"
 
@@ -102,7 +106,8 @@ rule squeal_tables:
     conda:
         ENV
     shell:
-        "railsqueal squeal-tables --stage-config {params.stage_config} --threads {threads} "
+        "railsqueal squeal-tables --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} --threads {threads} "
         "--spectra-dir {params.spectra_dir} --wheelset {input.wheelset} "
         "--output {params.tables_dir} "
         "> {log} 2>&1"
@@ -131,6 +136,7 @@ rule squeal_figures:
     conda:
         ENV
     shell:
-        "railsqueal squeal-figures --stage-config {params.stage_config} --threads {threads} "
+        "railsqueal squeal-figures --stage-config-file {params.stage_config} "
+        "--config-digest {params.config_digest} --threads {threads} "
         "--spectra-dir {params.spectra_dir} --wheelset {input.wheelset} --output {output} "
         "> {log} 2>&1"

@@ -275,10 +275,31 @@ SPECS = {
 }
 
 
-def write_tables(frames: Mapping[str, pd.DataFrame], out_dir: Path) -> list[Path]:
+def write_tables(frames: Mapping[str, pd.DataFrame], out_dir: Path,
+                 provenance: Mapping[str, str] | None = None,
+                 row_inputs: Mapping[str, str] | None = None) -> list[Path]:
     """Write each table as CSV and Markdown (headers, title and tolerance of :data:`SPECS`);
-    returns the written paths."""
+    returns the written paths.
+
+    ``provenance`` (name -> value: config digest, input digests, commit, ...) is listed under
+    the Markdown title; ``row_inputs`` (simulation id -> content digest of its curving state)
+    adds to each CSV row the digest of the artifact it was made from (Tables 3–4: Simulation
+    I's), and ``provenance``'s ``config_digest`` and ``git_commit`` become columns of every CSV
+    (the CSV stays one rectangular table that any reader loads).
+    """
+    provenance = dict(provenance or {})
     written = []
     for name, frame in frames.items():
-        written += tf.write_table(frame, SPECS[name], out_dir, name, ("csv", "md"))
+        table = frame.copy()
+        if row_inputs:
+            if "simulation" in table.columns:
+                table["input_content_digest"] = [row_inputs.get(str(s), "")
+                                                 for s in table["simulation"]]
+            elif "I" in row_inputs:  # Tables 3 and 4: Simulation I alone
+                table["input_content_digest"] = row_inputs["I"]
+        for key in ("config_digest", "git_commit"):
+            if key in provenance:
+                table[key] = provenance[key]
+        written += tf.write_table(table, SPECS[name], out_dir, name, ("csv", "md"),
+                                  provenance=provenance)
     return written
