@@ -111,7 +111,9 @@ def test_rerun_triggers_follow_the_config_digest(workdir):
     changed = workdir / "config/other_gauge.yaml"
     changed.write_text(text.replace("gauge_m: 1.435", "gauge_m: 1.437"))
     proc = _snakemake(workdir, "--configfile", "config/other_gauge.yaml", "-n")
-    expected = {"geometry": 1, "curving_table": 1, **{k: 3 for k in per_sim}, **after}
+    # (contact_figures draws Simulation I's curving state: it follows it)
+    expected = {"geometry": 1, "curving_table": 1, **{k: 3 for k in per_sim}, **after,
+                "contact_figures": 1}
     assert _planned_rules(proc) == expected, proc.stdout
     # a time-loop value: only the simulations and what follows them
     changed = workdir / "config/other_dynamics.yaml"
