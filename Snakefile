@@ -20,6 +20,7 @@ include: "workflow/rules/contact.smk"
 include: "workflow/rules/curving.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/analysis.smk"
+include: "workflow/rules/stability.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -37,6 +38,10 @@ rule all:
         expand(result("figures/simulations/{sim}"), sim=config["run"]),
         rules.squeal_tables.output,
         rules.squeal_figures.output,
+        expand(result("stability/{sim}.h5"), sim=config["run"]),
+        report_tables(rules.stability_table.output, "Stability (issue 13)"),
+        # the squeal map, when the configuration defines one
+        rules.squeal_map.output if MAP_IDS else [],
         # the earlier stages' tables and figures in the report
         report_figures(result("figures/geometry"), "Contact geometry"),
         report_figures(result("figures/wheelset"), "Wheelset modes"),

@@ -132,3 +132,9 @@ simulations:                   # Table 1
   - {id: II-norot,  radius_m: 500.0, speed_kmh: 79.86, friction: 0.32, rotating_wheelset: false}
   - {id: III-norot, radius_m: 120.0, speed_kmh: 39.13, friction: 0.40, rotating_wheelset: false}
   - {id: IV-norot,  radius_m: 120.0, speed_kmh: 39.13, friction: 0.60, rotating_wheelset: false}
+
+stability:                     # linear stability analysis of every simulation (issue 13)
+  f_max_hz: 5000.0             # eigenvalues up to 5 kHz (~15 min CPU per simulation; null: 9 kHz)
+  tangential_tolerance: 1.0e-10
+  rail_screen: 0.2
+  least_damped: 10

@@ -124,3 +124,9 @@ simulations:
   - {id: III-norot, radius_m: 120.0, speed_kmh: 39.13, friction: 0.40, rotating_wheelset: false}
 
 run: [I, III, III-norot]
+
+stability:                     # the eigenvalues up to 1.5 kHz only (fast); config.yaml: f_max
+  f_max_hz: 1500.0
+  tangential_tolerance: 1.0e-10
+  rail_screen: 1.0
+  least_damped: 10

@@ -76,7 +76,8 @@ def test_test_config_is_complete_in_itself():
     raw = yaml.safe_load(TEST_CONFIG.read_text())
     paper = _paper()
     for section, values in paper.items():
-        if isinstance(values, dict):
+        # the squeal map is optional (config.yaml's default map is not part of the tests)
+        if isinstance(values, dict) and section != "squeal_map":
             assert section in raw, section
             assert set(raw[section]) == set(values), section
 

@@ -18,6 +18,18 @@ from pathlib import Path
 DEFAULT_CONFIG = "config/config.yaml"
 
 
+def _add_system_inputs(p: argparse.ArgumentParser) -> None:
+    """--sim and the three artifacts the coupled system is assembled from (simulate,
+    stability)."""
+    p.add_argument("--sim", required=True, help="simulation id (Table 1: I ... VIII, variants)")
+    p.add_argument("--wheelset", type=Path, default=Path("results/wheelset/modes.h5"),
+                   help="wheelset modes artifact")
+    p.add_argument("--rail", type=Path, default=Path("results/track/rail_modes.h5"),
+                   help="rail modes artifact")
+    p.add_argument("--curving", type=Path, default=None,
+                   help="curving state (default results/curving/<sim>.h5)")
+
+
 def _add_config_args(p: argparse.ArgumentParser, stage: bool = True) -> None:
     p.add_argument(
         "--configfile",
@@ -115,12 +127,14 @@ def _set_threads(threads: int | None, command: str | None = None) -> None:
 #: options naming an output file (an existing folder there is refused before any work)
 _FILE_OUTPUTS = {"geometry": ("output",), "wheelset-modes": ("output",),
                  "rail-modes": ("output",), "curving-table": ("output",), "curving": ("output",),
-                 "simulate": ("output",), "spectrum": ("output",), "warmup": ("output",)}
+                 "simulate": ("output",), "spectrum": ("output",), "warmup": ("output",),
+                 "stability": ("output",)}
 #: options naming an output folder (an existing file there is refused)
 _FOLDER_OUTPUTS = {"geometry": ("figures",), "wheelset-modes": ("figures", "report"),
                    "rail-modes": ("figures",), "tables": ("output",),
                    "simulation-figures": ("output",), "squeal-tables": ("output",),
-                   "squeal-figures": ("output",), "contact-figures": ("output",)}
+                   "squeal-figures": ("output",), "contact-figures": ("output",),
+                   "stability-table": ("output",), "squeal-map": ("output",)}
 
 
 class UsageError(ValueError):
@@ -195,6 +209,27 @@ def _run_curving(cfg, args):
 
     output = args.output or Path(f"results/curving/{args.sim}.h5")
     return pipeline.run_curving(cfg, args.sim, output, args.table)
+
+
+def _run_stability(cfg, args):
+    from railsqueal import pipeline
+
+    output = args.output or Path(f"results/stability/{args.sim}.h5")
+    curving = args.curving or Path(f"results/curving/{args.sim}.h5")
+    return pipeline.run_stability(cfg, args.sim, output, wheelset=args.wheelset, rail=args.rail,
+                                  curving=curving)
+
+
+def _run_stability_table(cfg, args):
+    from railsqueal import pipeline
+
+    return pipeline.run_stability_table(cfg, args.stability_dir, args.spectra_dir, args.output)
+
+
+def _run_squeal_map(cfg, args):
+    from railsqueal import pipeline
+
+    return pipeline.run_squeal_map(cfg, args.stability_dir, args.output)
 
 
 def _run_simulate(cfg, args):
@@ -375,17 +410,39 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = add("simulate", help="coupled time-domain simulation of one simulation id")
     _add_config_args(p)
-    p.add_argument("--sim", required=True, help="simulation id (Table 1: I ... VIII, variants)")
-    p.add_argument("--wheelset", type=Path, default=Path("results/wheelset/modes.h5"),
-                   help="wheelset modes artifact")
-    p.add_argument("--rail", type=Path, default=Path("results/track/rail_modes.h5"),
-                   help="rail modes artifact")
-    p.add_argument("--curving", type=Path, default=None,
-                   help="curving state (default results/curving/<sim>.h5)")
+    _add_system_inputs(p)
     p.add_argument("--output", type=Path, default=None, help="default results/simulate/<sim>.h5")
     p.add_argument("--no-resume", action="store_true",
                    help="start afresh even if a checkpoint of the same inputs exists")
     p.set_defaults(func=_stage_command(_run_simulate))
+
+    p = add("stability", help="linear stability (closed-loop eigenvalues) of one simulation "
+            "id about the time-domain model's start state")
+    _add_config_args(p)
+    _add_system_inputs(p)
+    p.add_argument("--output", type=Path, default=None,
+                   help="default results/stability/<sim>.h5")
+    p.set_defaults(func=_stage_command(_run_stability))
+
+    p = add("stability-table", help="unstable eigenvalues of every simulation of `run` beside "
+            "the time-domain main peaks and the paper's Table 5")
+    _add_config_args(p)
+    p.add_argument("--stability-dir", type=Path, default=Path("results/stability"),
+                   help="folder of the stability artifacts (default %(default)s)")
+    p.add_argument("--spectra-dir", type=Path, default=None,
+                   help="folder of the spectrum artifacts (time-domain main peaks; optional)")
+    p.add_argument("--output", type=Path, default=Path("results/tables"),
+                   help="folder of stability.csv and stability.md (default %(default)s)")
+    p.set_defaults(func=_stage_command(_run_stability_table))
+
+    p = add("squeal-map", help="the squeal map (max growth rate over curve radius x friction, "
+            "config squeal_map) from its points' stability artifacts")
+    _add_config_args(p)
+    p.add_argument("--stability-dir", type=Path, default=Path("results/stability"),
+                   help="folder of the stability artifacts (default %(default)s)")
+    p.add_argument("--output", type=Path, default=Path("results/maps"),
+                   help="folder of squeal_map.csv/.png/.pdf (default %(default)s)")
+    p.set_defaults(func=_stage_command(_run_squeal_map))
 
     p = add("tables", help="the paper's Tables 2-4, ours beside the paper's")
     _add_config_args(p)

@@ -43,6 +43,11 @@ STAGE_SECTIONS: dict[str, tuple[str, ...]] = {
     # subset holds every section that determines them
     "simulate": ("discretisation", "contact", "dynamics", "materials", "geometry", "vehicle",
                  "wheelset", "track", "curving"),
+    # the stability analysis reads the same three artifacts as the simulation (digests checked)
+    "stability": ("discretisation", "contact", "dynamics", "stability", "materials",
+                  "geometry", "vehicle", "wheelset", "track", "curving"),
+    "stability-table": ("run", "stability"),
+    "squeal-map": ("squeal_map", "simulations", "stability"),
     # the tables check that every curving state was made with this configuration (digest),
     # so their subset holds the curving stage's sections and the simulations
     "tables": ("run", "simulations", "geometry", "materials", "curving", "vehicle"),
@@ -396,8 +401,9 @@ def validate(cfg: Mapping, source: str = "configuration") -> dict:
     full = with_defaults(cfg)
     if "run" not in full and isinstance(full.get("simulations"), list):
         full["run"] = [s.get("id") for s in full["simulations"] if isinstance(s, Mapping)]
+    messages = _expand_squeal_map(full)
     validator = jsonschema.Draft202012Validator(schema())
-    messages = [
+    messages += [
         _format_error(e)
         for e in sorted(validator.iter_errors(full), key=lambda e: list(map(str, e.path)))
     ]
@@ -411,6 +417,58 @@ def validate(cfg: Mapping, source: str = "configuration") -> dict:
     if messages:
         raise ConfigError(messages, source)
     return full
+
+
+def squeal_map_id(base: str, radius: float, friction: float, speed: float | None,
+                  damping: float) -> str:
+    """Simulation id of a squeal-map point, e.g. III-r120mu0.4 (speed and damping only when
+    swept: ...v60, ...z0.002)."""
+    out = f"{base}-r{radius:g}mu{friction:g}"
+    if speed is not None:
+        out += f"v{speed:g}"
+    if damping:
+        out += f"z{damping:.6f}".rstrip("0")
+    return out
+
+
+def _expand_squeal_map(full: dict) -> list[str]:
+    """Append the points of ``squeal_map`` to ``simulations`` (idempotent: points already
+    there are kept). Returns error messages (a base that is not a simulation)."""
+    m = full.get("squeal_map")
+    sims = full.get("simulations")
+    if not isinstance(m, Mapping) or not isinstance(sims, list):
+        return []
+    base_id = m.get("base")
+    base = next((s for s in sims if isinstance(s, Mapping) and s.get("id") == base_id), None)
+    if base is None:
+        ids = [s.get("id") for s in sims if isinstance(s, Mapping)]
+        return [f"squeal_map.base: value {base_id!r}; expected one of the simulation ids "
+                f"{', '.join(map(str, ids))}"]
+    try:
+        speeds = m.get("speed_kmh") or [None]
+        points = [(float(r), float(mu), v, float(z)) for r in m["radius_m"]
+                  for mu in m["friction"] for v in speeds
+                  for z in (m.get("added_wheel_axial_damping") or [0.0])]
+    except (TypeError, ValueError, KeyError):
+        return []  # the schema reports the malformed lists
+    have = {s.get("id") for s in sims if isinstance(s, Mapping)}
+    for r, mu, v, z in points:
+        sid = squeal_map_id(str(base_id), r, mu, None if v is None else float(v), z)
+        if sid in have:
+            continue
+        entry = {k: val for k, val in base.items() if k not in ("id", "map_point")}
+        entry.update(id=sid, radius_m=r, friction=mu, added_wheel_axial_damping=z,
+                     map_point=True)
+        if v is not None:
+            entry["speed_kmh"] = float(v)
+        sims.append(entry)
+        have.add(sid)
+    return []
+
+
+def squeal_map_ids(cfg: Mapping) -> list[str]:
+    """Ids of the squeal-map points of a validated config."""
+    return [s["id"] for s in cfg.get("simulations", []) if s.get("map_point")]
 
 
 def read_yaml(path: str | Path) -> dict:

@@ -69,6 +69,12 @@ STAGE_SOURCES: dict[str, tuple[str, ...]] = {
     "squeal-figures": (*_COMMON_SOURCES, *_SQUEAL_TABLE_SOURCES, "_plot.py",
                        "analysis/sim_figures.py", "wheelset/figures.py", "fem/gmsh_tools.py"),
     "contact-figures": (*_COMMON_SOURCES, "_plot.py", "contact/*.py"),
+    "stability": (*_COMMON_SOURCES, "dynamics/*.py", "contact/*.py", "geometry/*.py",
+                  "stability/*.py", "track/moving_frame.py", "track/stage.py",
+                  "track/rail_modes.py", "track/section.py", "fem/waveguide.py",
+                  "wheelset/rotation.py", "curving/vehicle.py"),
+    "stability-table": (*_COMMON_SOURCES, "stability/stage.py", "data/paper_*"),
+    "squeal-map": (*_COMMON_SOURCES, "stability/stage.py", "_plot.py", "analysis/sim_figures.py"),
     "warmup": ("__init__.py", "_env.py", "warmup.py", "contact/*.py", "curving/creep.py",
                "dynamics/*.py"),
 }
@@ -81,6 +87,7 @@ STAGE_SCHEMAS: dict[str, str] = {
     "curving-table": "railsqueal.curving_contact_table/1",
     "curving": "railsqueal.curving_state/1",
     "simulate": "railsqueal.simulation/1",
+    "stability": "railsqueal.stability/1",
     "spectrum": "railsqueal.spectrum/1",
 }
 
@@ -250,23 +257,13 @@ def checkpoint_path(output: str | Path) -> Path:
     return output.parent / f".{output.name}.checkpoint.h5"
 
 
-def run_simulate(
-    cfg: Mapping, sim_id: str, output: str | Path, *, wheelset: str | Path, rail: str | Path,
-    curving: str | Path, log=None, resume: bool = True,
-) -> Path:
-    """Stage ``railsqueal simulate --sim S``: the coupled time integration (paper §4–5).
-
-    Resumes from ``.<output>.checkpoint.h5`` when it exists and belongs to the same inputs
-    and configuration; the checkpoint is removed once the artifact is written.
-    """
-    import sys
-
+def _coupled_system(cfg: Mapping, sim_id: str, wheelset, rail, curving, stage: str):
+    """(full config, CoupledSystem, options, vehicle) of simulation ``sim_id`` from the three
+    artifacts, their digests checked (shared by the simulate and stability stages)."""
     from railsqueal.curving.vehicle import vehicle_from_config
-    from railsqueal.dynamics import simulate as dsim
-    from railsqueal.dynamics.system import GRAVITY, assemble
+    from railsqueal.dynamics.system import assemble
     from railsqueal.track.section import Outline60E1
 
-    log = log or sys.stderr
     full = _with_simulations(cfg, sim_id)
     sim = rsconfig.simulation(full, sim_id)
     ws = _checked_input(wheelset, "wheelset-modes", full)
@@ -280,6 +277,27 @@ def run_simulate(
     system = assemble(ws.datasets, rl.datasets, cv.datasets, sim=sim, options=options,
                       materials=full["materials"]["steel"], geometry=full["geometry"],
                       rail_height=Outline60E1().height)
+    system.info["wheelset_datasets"] = ws.datasets
+    return full, system, options, vehicle
+
+
+def run_simulate(
+    cfg: Mapping, sim_id: str, output: str | Path, *, wheelset: str | Path, rail: str | Path,
+    curving: str | Path, log=None, resume: bool = True,
+) -> Path:
+    """Stage ``railsqueal simulate --sim S``: the coupled time integration (paper §4–5).
+
+    Resumes from ``.<output>.checkpoint.h5`` when it exists and belongs to the same inputs
+    and configuration; the checkpoint is removed once the artifact is written.
+    """
+    import sys
+
+    from railsqueal.dynamics import simulate as dsim
+    from railsqueal.dynamics.system import GRAVITY
+
+    log = log or sys.stderr
+    full, system, options, vehicle = _coupled_system(cfg, sim_id, wheelset, rail, curving,
+                                                     "simulate")
     disc = full["discretisation"]
     run = dsim.prepare(system, dt=float(disc["time_step_s"]), duration=float(disc["duration_s"]),
                        options=options, axle_load=vehicle.axle_load(GRAVITY))
@@ -418,6 +436,95 @@ def _read_spectra(cfg: Mapping, spectra_dir: str | Path) -> tuple[dict, dict]:
         spectra[sim_id] = art.datasets
         attrs[sim_id] = art.attrs
     return spectra, attrs
+
+
+def run_stability(cfg: Mapping, sim_id: str, output: str | Path, *, wheelset: str | Path,
+                  rail: str | Path, curving: str | Path, log=None) -> Path:
+    """Stage ``railsqueal stability --sim S``: the closed-loop eigenvalues of the time-domain
+    model linearised about its own start state (issue 13)."""
+    import sys
+
+    import numpy as np
+
+    from railsqueal.dynamics.equilibrium import start_tangential
+    from railsqueal.stability import stage
+
+    log = log or sys.stderr
+    full, system, options, _ = _coupled_system(cfg, sim_id, wheelset, rail, curving, "stability")
+    opts = stage.options(full.get("stability"))
+    dt = float(full["discretisation"]["time_step_s"])
+    states, forces, steps = start_tangential(system, dt, float(opts["tangential_tolerance"]),
+                                             int(options.get("tangential_max_sweeps", 5000)))
+    res, cpu = stage.run_analysis(system, states, dt, opts,
+                                  float(full["discretisation"]["f_max_hz"]), log=log)
+    labels = stage.wheel_mode_labels(system.info["wheelset_datasets"])
+    raw = stage.datasets(res, labels)
+    raw["contact/start_forces"] = (forces, "N", "[inner, outer] × (F1, F2, F3) of the "
+                                   "stationary contact states linearised about")
+    lam = res.eigenvalues
+    flex = ~res.rigid
+    n_uns = int(np.count_nonzero(flex & (lam.real > 0)))
+    attrs = {"simulation": sim_id, "time_step_s": dt, "f_max_hz": res.info["f_max_hz"],
+             "n_unstable_flexible": n_uns,
+             "max_growth_rate_flexible": float(lam.real[flex].max()) if flex.any() else 0.0,
+             "run_cost": json.dumps({"cpu_s": cpu, **{k: v for k, v in res.info.items()
+                                                    if k != "failed_starts"},
+                                     "failed_starts": len(res.info["failed_starts"])},
+                                    sort_keys=True)}
+    inputs = {"wheelset_modes": wheelset, "rail_modes": rail, "curving_state": curving}
+    path = _write_stage("stability", output, raw, full, sim_id, inputs=inputs, attrs=attrs)
+    top = np.argsort(-np.where(flex, lam.real, -np.inf))[:3]
+    print(f"stability {sim_id}: {lam.size} eigenvalues up to {res.info['f_max_hz']:.0f} Hz "
+          f"from {res.info['starts']} starts ({len(res.info['failed_starts'])} without a new "
+          f"zero), {n_uns} unstable flexible; least damped: "
+          + ", ".join(f"{lam[i].imag / (2 * np.pi):.1f} Hz σ = {lam[i].real:+.2f} 1/s"
+                      for i in top) + f"; CPU {cpu:.1f} s", file=log)
+    return path
+
+
+def _stability_datasets(stability_dir, sim_id: str) -> dict:
+    """Datasets of ``<stability_dir>/<sim_id>.h5``, refused if made for another simulation."""
+    path = Path(stability_dir) / f"{sim_id}.h5"
+    art = io.read_artifact(path, STAGE_SCHEMAS["stability"])
+    if art.attrs.get("simulation") != sim_id:
+        raise ValueError(f"{path}: stability artifact of simulation "
+                         f"{art.attrs.get('simulation')!r}, expected {sim_id!r}")
+    return art.datasets
+
+
+def run_stability_table(cfg: Mapping, stability_dir: str | Path, spectra_dir: str | Path | None,
+                        output_dir: str | Path) -> list[Path]:
+    """Stage ``railsqueal stability-table``: results/tables/stability.{csv,md}."""
+    from railsqueal.stability import stage
+
+    results, peaks = {}, {}
+    for sim in cfg["run"]:
+        results[sim] = _stability_datasets(stability_dir, sim)
+        peaks[sim] = None
+        if spectra_dir is not None and (Path(spectra_dir) / f"{sim}.h5").exists():
+            from railsqueal.analysis.peaks import PeakSet
+            from railsqueal.analysis.squeal_tables import PEAK_PREFIX
+
+            sp = io.read_artifact(Path(spectra_dir) / f"{sim}.h5", STAGE_SCHEMAS["spectrum"])
+            pk = PeakSet.from_datasets(sp.datasets, PEAK_PREFIX)
+            peaks[sim] = float(pk.frequency_hz[pk.main]) if len(pk) else float("nan")
+    opts = stage.options(cfg.get("stability"))
+    frame = stage.stability_table(results, peaks, least_damped=min(int(opts["least_damped"]), 5))
+    return stage.write_table(frame, Path(output_dir))
+
+
+def run_squeal_map(cfg: Mapping, stability_dir: str | Path, output_dir: str | Path) -> list[Path]:
+    """Stage ``railsqueal squeal-map``: the squeal map (CSV, PNG, PDF) from the stability
+    artifacts of the map's points (config ``squeal_map``)."""
+    from railsqueal.stability import stage
+
+    ids = rsconfig.squeal_map_ids(cfg)
+    if not ids:
+        raise rsconfig.ConfigError(["squeal_map: value null; expected a map (base, radius_m, "
+                                    "friction) for `railsqueal squeal-map`"])
+    entries = {s["id"]: s for s in cfg["simulations"]}
+    results = {sid: _stability_datasets(stability_dir, sid) for sid in ids}
+    return stage.write_squeal_map(stage.squeal_map_frame(results, entries), Path(output_dir))
 
 
 def run_squeal_tables(cfg: Mapping, spectra_dir: str | Path, modes: str | Path,

@@ -44,6 +44,7 @@ _BASE_MB = {
     "spectrum": 280.0,
     "simulation_figures": 330.0,
     "contact_figures": 250.0,
+    "stability": 480.0,
 }
 
 # Measured sizes the models scale from (the test configuration's artifacts, 2026-12-16):
@@ -314,6 +315,30 @@ def _contact_figures(cfg: Mapping) -> Estimate:
          ("contact.grid_lateral_inner_m", c["grid_lateral_inner_m"])))
 
 
+def _stability(cfg: Mapping) -> Estimate:
+    _, nw = _wheelset_sizes(cfg)
+    _, nr, blocks = _rail_sizes(cfg)
+    # the wheelset's first-order eigenproblem with both eigenvector sets (complex, 2nw), the
+    # rail blocks' residues, and per contact the dense influence, recursion and Schur matrices
+    # over the elements in contact (at most the grid's 0.79·n1·n2 inside the ellipse)
+    wheel = 6 * (2 * nw) ** 2 * 2 * _F8
+    rail = 2 * 12 * nr * 2 * _F8
+    contact = 0.0
+    for side in ("inner", "outer"):
+        n1, n2 = _grid(cfg, side)
+        m2 = 2 * 0.79 * n1 * n2 / cfg["dynamics"]["grid_margin"] ** 2
+        contact += 10 * m2 * m2 * 2 * _F8
+    arrays = wheel + rail + contact
+    return Estimate(
+        "stability", _BASE_MB["stability"] + arrays / MB,
+        f"~{nw:,} wheelset modes (first-order eigenproblem), ~{nr:,} modes per rail in "
+        f"{blocks:,} blocks, dense linearised contact steps",
+        (("discretisation.f_max_hz", cfg["discretisation"]["f_max_hz"]),
+         ("contact.grid_rolling_m", cfg["contact"]["grid_rolling_m"]),
+         ("contact.grid_lateral_inner_m", cfg["contact"]["grid_lateral_inner_m"]),
+         ("contact.grid_lateral_outer_m", cfg["contact"]["grid_lateral_outer_m"])))
+
+
 _ESTIMATORS = {
     "geometry": _geometry,
     "wheelset_modes": _wheelset,
@@ -324,6 +349,7 @@ _ESTIMATORS = {
     "spectrum": lambda cfg: _spectrum_like(cfg, "spectrum"),
     "simulation_figures": lambda cfg: _spectrum_like(cfg, "simulation_figures"),
     "contact_figures": _contact_figures,
+    "stability": _stability,
 }
 
 

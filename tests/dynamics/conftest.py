@@ -9,7 +9,7 @@ import dataclasses
 import pytest
 
 
-def build_system(workdir, sim_id="I", curving_overrides=None, **overrides):
+def build_system(workdir, sim_id="I", curving_overrides=None, sim_overrides=None, **overrides):
     """(system, config, options, axle load) of ``sim_id`` from the pipeline's artifacts."""
     from railsqueal import config as rsconfig
     from railsqueal import io, pipeline
@@ -19,7 +19,7 @@ def build_system(workdir, sim_id="I", curving_overrides=None, **overrides):
 
     cfg = rsconfig.load(workdir / "config/test.yaml")
     full = pipeline._with_simulations(cfg, sim_id)
-    sim = rsconfig.simulation(full, sim_id)
+    sim = {**rsconfig.simulation(full, sim_id), **(sim_overrides or {})}
     results = workdir / cfg["results_dir"]
     ws = io.read_artifact(results / "wheelset/modes.h5")
     rl = io.read_artifact(results / "track/rail_modes.h5")

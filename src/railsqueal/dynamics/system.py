@@ -193,7 +193,10 @@ def assemble(ws: dict, rail: dict, curving: dict, *, sim: dict, options: dict,
     omega2 = _get(ws, "omega2").astype(float)
     nw = omega2.size
     rigid = _get(ws, "rigid").astype(bool)
-    zeta = _get(ws, "damping_ratio").astype(float)
+    zeta = _get(ws, "damping_ratio").astype(float).copy()
+    # a damping treatment of the wheel (the squeal map's mitigation knob): modal damping added
+    # to the wheel's axial modes
+    zeta[wheelset_families(ws) == 1] += float(sim.get("added_wheel_axial_damping", 0.0))
     w = np.sqrt(np.maximum(omega2, 0.0))
     A = _get(ws, "A")
     D = _get(ws, "D")

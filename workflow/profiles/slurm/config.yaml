@@ -56,6 +56,9 @@ set-threads:
   simulation_figures: 1
   squeal_tables: 1
   squeal_figures: 1
+  stability: 1
+  stability_table: 1
+  squeal_map: 1
 
 set-resources:
   geometry:
@@ -123,3 +126,14 @@ set-resources:
     # and the wheelset modes
     runtime: 10
     mem_mb: 2000
+  stability:
+    # test.yaml (2026-12-16, 2 cores at load 4-6): 6-11 s CPU at f_max 1.5 kHz; config.yaml,
+    # Simulation I at 5 kHz: 855 s CPU (663 starts, 20 445 evaluations; docs/benchmarks.md)
+    runtime: 60
+    mem_mb: 2000
+  stability_table:
+    runtime: 10
+    mem_mb: 1000
+  squeal_map:
+    runtime: 10
+    mem_mb: 1000

@@ -1,0 +1,1 @@
+"""Linear stability of the coupled wheelset/track/contact system (issue 13)."""

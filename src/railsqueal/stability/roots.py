@@ -1,0 +1,379 @@
+"""Eigenvalues of a structure closed by a frequency-dependent low-rank feedback.
+
+The structure is linear and time-invariant with m_in force inputs and m_out outputs,
+
+    ż = A z + B f,    y = C z,        G(s) = C (sI − A)⁻¹ B      (m_out × m_in),
+
+and the contacts close the loop with a transfer matrix f = H(s) y (m_in × m_out) that may be
+any analytic function of s (here: the linearised discrete contact step at z = e^{sΔt},
+:mod:`railsqueal.contact.kalker_linear`). The closed-loop eigenvalues are the zeros of the
+small determinant
+
+    d(s) = det(I − H(s) G(s))                                            (m_in × m_in)
+
+(Schur complement of the coupled state-space matrix on the low-rank coupling; the issue's
+"zeros of a small determinant of receptances"). G is kept in pole–residue form, so one
+evaluation costs O(n·m²) however large the structure:
+
+    G(s) = Σ_j u_j r_jᵀ / (s − λ_j)  +  C₁ (sI − T₁)⁻¹ R₁
+
+where the second term holds a cluster of eigenvalues that must not be split into simple poles
+(the rigid-body modes: a free body's first-order matrix has Jordan blocks at 0), represented by
+its invariant subspace (subspace iteration with a shifted inverse). The zeros are found by
+the Newton–Maehly iteration on the characteristic function p(s) = d(s)·Π_k (s − λ_k), through
+its logarithmic derivative, from each open-loop pole, with the zeros already found divided out
+(Maehly's deflation; Stoer & Bulirsch, *Introduction to Numerical Analysis*, §5.5), so a
+cluster of p poles yields p distinct zeros even when the coupling moves them far.
+
+Pure numpy/scipy; no files.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sl
+
+__all__ = ["ModalModel", "coupled_eigenvalues", "RootResult"]
+
+
+@dataclass
+class ModalModel:
+    """G(s) = Σ_j u_j r_jᵀ/(s − λ_j) + Σ_b C_b (sI − T_b)⁻¹ R_b (see module docstring).
+
+    The blocks b hold groups of eigenvalues that must not be split into simple poles: the
+    rigid-body cluster at 0 and pairs of (nearly) coincident eigenvalues, whose individual
+    eigenvectors are ill-conditioned while the pair's invariant subspace is not. ``owner``
+    labels every entry of :attr:`all_poles` with the substructure it came from.
+    """
+
+    poles: np.ndarray  #: (n,) complex simple poles
+    U: np.ndarray  #: (m_out, n) C v_j
+    R: np.ndarray  #: (n, m_in) w_jᴴ B / (w_jᴴ v_j)
+    blocks: list = field(default_factory=list)  #: [(T_b, C_b, R_b)]
+    owner: np.ndarray | None = None  #: (n + Σ k_b,) int label per entry of all_poles
+
+    @property
+    def m_out(self) -> int:
+        return self.U.shape[0]
+
+    @property
+    def m_in(self) -> int:
+        return self.R.shape[1]
+
+    @property
+    def all_poles(self) -> np.ndarray:
+        """Simple poles, then the blocks' eigenvalues in block order."""
+        if not self.blocks:
+            return self.poles
+        return np.concatenate([self.poles] + [np.linalg.eigvals(T) for T, _, _ in self.blocks])
+
+    def G(self, s: complex) -> np.ndarray:
+        """Receptance (m_out, m_in) at complex s."""
+        return self.G_dG(s)[0]
+
+    def dG(self, s: complex) -> np.ndarray:
+        """dG/ds at complex s."""
+        return self.G_dG(s)[1]
+
+    def G_dG(self, s: complex) -> tuple[np.ndarray, np.ndarray]:
+        """(G, dG/ds) at complex s; the blocks of equal size solved as one batch."""
+        r = 1.0 / (s - self.poles)
+        Ur = self.U * r
+        g = Ur @ self.R
+        dg = -(Ur * r) @ self.R
+        for T, Cb, Rb in self._batches():
+            k = T.shape[1]
+            Z = s * np.eye(k) - T
+            X = np.linalg.solve(Z, Rb)
+            Y = np.linalg.solve(Z, X)
+            g = g + np.einsum("bok,bki->oi", Cb, X)
+            dg = dg - np.einsum("bok,bki->oi", Cb, Y)
+        return g, dg
+
+    def _batches(self):
+        """The blocks stacked by size: [(T (nb, k, k), C (nb, m_out, k), R (nb, k, m_in))]."""
+        key = tuple(id(b[0]) for b in self.blocks)
+        cache = getattr(self, "_batch_cache", None)
+        if cache is None or cache[0] != key:
+            sizes = sorted({b[0].shape[0] for b in self.blocks})
+            out = []
+            for k in sizes:
+                sel = [b for b in self.blocks if b[0].shape[0] == k]
+                out.append((np.stack([b[0] for b in sel]), np.stack([b[1] for b in sel]),
+                            np.stack([b[2] for b in sel])))
+            cache = (key, out)
+            self._batch_cache = cache
+        return cache[1]
+
+    @classmethod
+    def combine(cls, parts, out_index, in_index, m_out: int, m_in: int) -> ModalModel:
+        """Sum of independent substructures: part i maps its inputs/outputs to the global
+        channels ``in_index[i]`` / ``out_index[i]`` (G = Σ_i E_i G_i F_iᵀ). ``owner`` of the
+        result: the part index."""
+        poles, Us, Rs, blocks, own_s, own_b = [], [], [], [], [], []
+        for i, (p, oi, ii) in enumerate(zip(parts, out_index, in_index, strict=True)):
+            oi, ii = np.asarray(oi), np.asarray(ii)
+            poles.append(p.poles)
+            U = np.zeros((m_out, p.poles.size), complex)
+            U[oi] = p.U
+            R = np.zeros((p.poles.size, m_in), complex)
+            R[:, ii] = p.R
+            Us.append(U)
+            Rs.append(R)
+            own_s.append(np.full(p.poles.size, i))
+            for T, Cb, Rb in p.blocks:
+                Cg = np.zeros((m_out, T.shape[0]), complex)
+                Cg[oi] = Cb
+                Rg = np.zeros((T.shape[0], m_in), complex)
+                Rg[:, ii] = Rb
+                blocks.append((T, Cg, Rg))
+                own_b.append(np.full(T.shape[0], i))
+        return cls(poles=np.concatenate(poles), U=np.hstack(Us), R=np.vstack(Rs),
+                   blocks=blocks, owner=np.concatenate(own_s + own_b).astype(np.int64))
+
+    @classmethod
+    def from_first_order(cls, A, B, C, *, cluster_radius: float = 0.0, group_rtol: float = 1e-5,
+                         check_points=None, rtol: float = 1e-8) -> ModalModel:
+        """Pole–residue form of C (sI − A)⁻¹ B (dense A).
+
+        Eigenvalues with |λ| < ``cluster_radius`` are kept together as an invariant
+        subspace (right and left bases from subspace iteration with (A − σI)⁻¹, σ inside the
+        cluster disc). Eigenvalues closer than ``group_rtol``·|λ| to each other form a group
+        represented by the oblique projection of A on their computed right/left eigenvectors,
+        C V_g (s W_gᴴV_g − W_gᴴ A V_g)⁻¹ W_gᴴ B (the full Gram matrix W_gᴴV_g, not its
+        diagonal: the cross terms of nearly coincident eigenvalues are what goes wrong with
+        simple poles). The decomposition is checked against a direct solve at
+        ``check_points`` (default: three points across the spectrum); a relative mismatch
+        above ``rtol`` raises.
+        """
+        A = np.asarray(A, dtype=complex)
+        B = np.asarray(B, dtype=complex)
+        C = np.asarray(C, dtype=complex)
+        n = A.shape[0]
+        lam, W, V = sl.eig(A, left=True, right=True, check_finite=False)
+        inc = np.abs(lam) < cluster_radius
+        group = np.full(n, -1)
+        rest = np.nonzero(~inc)[0]
+        order = rest[np.lexsort((lam[rest].real, lam[rest].imag))]
+        g = 0
+        for a, b in zip(order[:-1], order[1:], strict=True):
+            if abs(lam[a] - lam[b]) <= group_rtol * max(abs(lam[a]), 1e-300):
+                if group[a] < 0:
+                    group[a] = g
+                    g += 1
+                group[b] = group[a]
+        simple = ~inc & (group < 0)
+        Vk, Wk = V[:, simple], W[:, simple]
+        norm = np.einsum("ij,ij->j", Wk.conj(), Vk)
+        model = cls(poles=lam[simple], U=C @ Vk, R=(Wk.conj().T @ B) / norm[:, None])
+        k = int(np.count_nonzero(inc))
+        if k:
+            Q, Y, T1 = _cluster_subspace(A, k, cluster_radius)
+            model.blocks.append((T1, C @ Q, Y.conj().T @ B))
+        for gi in range(g):
+            sel = np.nonzero(group == gi)[0]
+            Vg, Wg = V[:, sel], W[:, sel]
+            Gm = Wg.conj().T @ Vg
+            T = np.linalg.solve(Gm, Wg.conj().T @ A @ Vg)
+            model.blocks.append((T, C @ Vg, np.linalg.solve(Gm, Wg.conj().T @ B)))
+        if check_points is None:
+            w = max(float(np.abs(lam.imag).max()), 1.0)
+            check_points = 1j * np.array([0.37, 0.61, 0.93]) * w + 0.05 * w
+        for s in np.atleast_1d(check_points):
+            direct = C @ np.linalg.solve(s * np.eye(n) - A, B)
+            err = np.max(np.abs(model.G(s) - direct)) / max(np.max(np.abs(direct)), 1e-300)
+            if not err <= rtol:
+                raise np.linalg.LinAlgError(
+                    f"pole-residue form of the {n}-state system does not reproduce the direct "
+                    f"receptance at s = {s:.4g}: relative error {err:.2e} > {rtol:g} "
+                    "(ill-conditioned or defective eigenvectors)")
+        return model
+
+    @classmethod
+    def from_second_order(cls, M, C, K, B_in, C_disp, C_vel=None, **kw) -> ModalModel:
+        """M ẍ + C ẋ + K x = B_in f, y = C_disp x + C_vel ẋ (dense, M invertible)."""
+        M = np.asarray(M, float)
+        n = M.shape[0]
+        Minv = np.linalg.inv(M)
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
+        B = np.vstack([np.zeros((n, np.shape(B_in)[1])), Minv @ B_in])
+        Cv = np.zeros_like(C_disp) if C_vel is None else C_vel
+        return cls.from_first_order(A, B, np.hstack([C_disp, Cv]), **kw)
+
+
+def _cluster_subspace(A: np.ndarray, k: int, radius: float, iters: int = 60):
+    """Right (Q) and left (Y, Yᴴ Q = I) invariant subspaces of the k eigenvalues of A inside
+    |λ| < radius, and T₁ = Yᴴ A Q, by subspace iteration with (A − σI)⁻¹ and (A − σI)⁻ᴴ."""
+    n = A.shape[0]
+    sigma = 0.31 * radius * (1.0 + 0.7j)
+    lu = sl.lu_factor(A - sigma * np.eye(n), check_finite=False)
+    rng = np.random.default_rng(1)
+    Q = rng.standard_normal((n, k)) + 0j
+    Y = rng.standard_normal((n, k)) + 0j
+    for _ in range(iters):
+        Q, _ = np.linalg.qr(sl.lu_solve(lu, Q, check_finite=False))
+        Y, _ = np.linalg.qr(sl.lu_solve(lu, Y, trans=2, check_finite=False))
+    # biorthogonalise: Y ← Y (Qᴴ Y)⁻¹ᴴ so that Yᴴ Q = I
+    Y = Y @ np.linalg.inv(Y.conj().T @ Q).conj().T
+    T1 = Y.conj().T @ A @ Q
+    res = np.linalg.norm(A @ Q - Q @ T1) / max(np.linalg.norm(A @ Q), 1e-300)
+    if not res < 1e-8:
+        raise np.linalg.LinAlgError(f"cluster subspace of {k} eigenvalues within {radius:g} "
+                                    f"not converged (residual {res:.1e})")
+    return Q, Y, T1
+
+
+@dataclass
+class RootResult:
+    eigenvalues: np.ndarray  #: (k,) closed-loop eigenvalues, Im ≥ 0
+    start_pole: np.ndarray  #: (k,) index into model.all_poles of the start of each
+    iterations: np.ndarray
+    failed_starts: np.ndarray  #: start poles from which Muller did not converge
+    evaluations: int
+
+
+def coupled_eigenvalues(model: ModalModel, H, starts=None, *, dH=None, tol: float = 1e-12,
+                        maxit: int = 100, passes: int = 1, return_details: bool = False):
+    """Closed-loop eigenvalues (Im s ≥ 0) of ``model`` with the feedback f = H(s) y.
+
+    Newton–Maehly iteration on the characteristic function p(s) = det(I − H G)·Π_k (s − λ_k)
+    (the open-loop poles multiplied out, so p is analytic at them), through its logarithmic
+    derivative
+
+        p'/p = tr((I − HG)⁻¹ (I − HG)') + Σ_k 1/(s − λ_k),
+
+    with the zeros already found (and their conjugates) divided out: Δs = −1/(p'/p −
+    Σ_r 1/(s − r)). Started next to each of ``starts``; a zero that comes out real uses up
+    only half of a conjugate pair, so the search is repeated from the conjugate pole.
+    ``dH``: derivative of H (default: central difference of H, which is smooth). ``passes``
+    > 1 repeats the search from every start with all zeros found divided out (zeros that no
+    pole leads to in the first pass, e.g. a mode pushed far by a stiff contact). Returns the
+    zeros sorted by (Im, Re); with ``return_details`` a :class:`RootResult`.
+    """
+    poles = model.all_poles
+    m = model.m_in
+    eye = np.eye(m)
+    nev = [0]
+
+    def dHs(s):
+        if dH is not None:
+            return dH(s)
+        h = 1e-6 * max(abs(s), 1.0)
+        return (H(s + h) - H(s - h)) / (2.0 * h)
+
+    def logder(s, found):
+        nev[0] += 1
+        Hs = H(s)
+        Gs, dGs = model.G_dG(s)
+        T = eye - Hs @ Gs
+        Tp = -(dHs(s) @ Gs + Hs @ dGs)
+        val = np.trace(np.linalg.solve(T, Tp)) + np.sum(1.0 / (s - poles))
+        if found:
+            r = np.asarray(found)
+            val -= np.sum(1.0 / (s - r))
+            cj = r[np.abs(r.imag) > 1e-9 * np.maximum(np.abs(r), 1.0)].conjugate()
+            val -= np.sum(1.0 / (s - cj))
+        return val
+
+    def newton(s0, found):
+        s = s0
+        for it in range(1, maxit + 1):
+            if np.any(s == poles):
+                # landed exactly on an open-loop pole: a mode the feedback does not reach
+                # (e.g. H = 0) is a closed-loop eigenvalue there
+                return s, it, True
+            with np.errstate(divide="ignore", invalid="ignore"):
+                try:
+                    d = logder(s, found)
+                except np.linalg.LinAlgError:  # I − HG exactly singular: s is a zero
+                    return s, it, True
+            if not np.isfinite(d) or d == 0:
+                return s, it, False
+            step = -1.0 / d
+            s = s + step
+            if abs(step) <= tol * max(abs(s), 1.0):
+                return s, it, True
+        return s, maxit, False
+
+    if starts is None:
+        starts = np.nonzero(poles.imag >= 0.0)[0]
+    starts = np.asarray(starts)
+    points = starts.astype(complex) if np.iscomplexobj(starts) else poles[starts.astype(np.int64)]
+    labels = np.arange(points.size) if np.iscomplexobj(starts) else starts.astype(np.int64)
+    order = np.argsort(points.imag, kind="stable")
+    found: list[complex] = []
+    origin, its, failed = [], [], []
+    nsimple = model.poles.size
+
+    def is_new(x):
+        """x is not a zero found already — or it is a multiple one: as many copies are kept as
+        there are open-loop poles there (a semisimple double eigenvalue the feedback does not
+        split, e.g. a mode pair the contact does not reach)."""
+        tol = 1e-10 * max(abs(x), 1.0)
+        n_found = sum(abs(x - r) <= tol for r in found)
+        if n_found == 0:
+            return True
+        return n_found < int(np.count_nonzero(np.abs(poles - x) <= 1e-8 * max(abs(x), 1.0)))
+
+    def first_order(j, lj):
+        """λ_j + R_jᵀ (I − H G_rest)⁻¹ H U_j at s = λ_j (the det lemma with the pole's own
+        term split off: exact for an isolated pole, a good start otherwise)."""
+        if np.iscomplexobj(starts) or j >= nsimple:
+            return None
+        same = model.poles == lj  # the pole itself (and an identical twin elsewhere)
+        r = 1.0 / np.where(same, 1.0, lj - model.poles)
+        r[same] = 0.0
+        g = (model.U * r) @ model.R
+        for T, Cb, Rb in model._batches():
+            g = g + np.einsum("bok,bki->oi", Cb, np.linalg.solve(lj * np.eye(T.shape[1]) - T, Rb))
+        Hs = H(lj)
+        try:
+            d = model.R[j] @ np.linalg.solve(eye - Hs @ g, Hs @ model.U[:, j])
+        except np.linalg.LinAlgError:
+            return None
+        return lj + d if np.isfinite(d) else None
+
+    for j, lj in zip(labels[order], points[order], strict=True):
+        off = 1e-6 * max(abs(lj), 1.0) * (1.0 + 1.0j)
+        s1 = first_order(j, lj)
+        first = s1 + off if s1 is not None else lj + off
+        for s0 in (first, lj.conjugate() + off.conjugate()):
+            x, it, ok = newton(s0, found)
+            if not ok:
+                failed.append(int(j))
+                break
+            if abs(x.imag) <= 1e-9 * max(abs(x), 1.0):
+                x = complex(x.real, 0.0)
+            elif x.imag < 0.0:
+                x = x.conjugate()
+            if is_new(x):
+                found.append(complex(x))
+                origin.append(int(j))
+                its.append(it)
+            # a real zero uses up only half of a conjugate pole pair: look for its partner
+            if x.imag != 0.0 or lj.imag == 0.0:
+                break
+    if passes > 1:
+        # further passes: every start again with all zeros found so far divided out; any new
+        # zero is a closed-loop eigenvalue the first pass reached from no pole
+        for _ in range(passes - 1):
+            for j, lj in zip(labels[order], points[order], strict=True):
+                off = 1e-6 * max(abs(lj), 1.0) * (1.0 + 1.0j)
+                x, it, ok = newton(lj + off, found)
+                if not ok:
+                    continue
+                x = complex(x.real, 0.0) if abs(x.imag) <= 1e-9 * max(abs(x), 1.0) else x
+                x = x.conjugate() if x.imag < 0.0 else x
+                if is_new(x):
+                    found.append(complex(x))
+                    origin.append(int(j))
+                    its.append(it)
+    lam = np.asarray(found, dtype=complex)
+    idx = np.lexsort((lam.real, lam.imag))
+    if return_details:
+        return RootResult(eigenvalues=lam[idx], start_pole=np.asarray(origin, dtype=np.int64)[idx],
+                          iterations=np.asarray(its, dtype=np.int64)[idx],
+                          failed_starts=np.asarray(failed, dtype=np.int64), evaluations=nev[0])
+    return lam[idx]
