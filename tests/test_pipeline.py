@@ -104,8 +104,10 @@ def test_rerun_triggers_follow_the_config_digest(workdir):
     other = workdir / "config/other_sim.yaml"
     other.write_text(text.replace(sim3, sim3.replace("0.40", "0.45")))
     proc = _snakemake(workdir, "--configfile", "config/other_sim.yaml", "-n")
-    per_sim = {"curving": 1, "simulate": 1, "spectrum": 1, "simulation_figures": 1}
-    after = {"tables": 1, "squeal_tables": 1, "squeal_figures": 1, "all": 1}
+    per_sim = {"curving": 1, "simulate": 1, "spectrum": 1, "simulation_figures": 1,
+               "stability": 1}
+    after = {"tables": 1, "squeal_tables": 1, "squeal_figures": 1, "stability_table": 1,
+             "all": 1}
     assert _planned_rules(proc) == {**per_sim, **after}, proc.stdout
     # a geometry value: geometry, the contact table and all after it rerun, not the rail
     changed = workdir / "config/other_gauge.yaml"
@@ -115,12 +117,13 @@ def test_rerun_triggers_follow_the_config_digest(workdir):
     expected = {"geometry": 1, "curving_table": 1, **{k: 3 for k in per_sim}, **after,
                 "contact_figures": 1}
     assert _planned_rules(proc) == expected, proc.stdout
-    # a time-loop value: only the simulations and what follows them
+    # a time-loop value: only the simulations and what follows them (and the stability
+    # analyses, whose subset holds the dynamics section: grid margin, element sizes)
     changed = workdir / "config/other_dynamics.yaml"
     changed.write_text(text.replace("tangential_tolerance: 1.0e-5", "tangential_tolerance: 2.0e-5"))
     proc = _snakemake(workdir, "--configfile", "config/other_dynamics.yaml", "-n")
-    expected = {"simulate": 3, "spectrum": 3, "simulation_figures": 3,
-                "squeal_tables": 1, "squeal_figures": 1, "all": 1}
+    expected = {"simulate": 3, "spectrum": 3, "simulation_figures": 3, "stability": 3,
+                "squeal_tables": 1, "squeal_figures": 1, "stability_table": 1, "all": 1}
     assert _planned_rules(proc) == expected, proc.stdout
 
 
