@@ -314,3 +314,19 @@ def test_artifacts_of_another_configuration_are_refused(pipeline_workdir, tmp_pa
     assert "made for another rail-modes configuration" in proc.stderr
     assert "Traceback" not in proc.stderr
     assert not (tmp_path / "x.h5").exists()
+
+
+def test_run_without_checkpoint_callback_passes_checkpoint_intervals(system_I):
+    """dsim.run with no checkpoint callback (the API, tests, the stability cross-check) goes on
+    past a checkpoint interval: 30 steps with a checkpoint every 7 reach the end (a run used
+    to stop advancing at the first interval boundary and loop there)."""
+    from railsqueal.dynamics import simulate as dsim
+
+    system, full, opts, axle = system_I
+    dt = float(full["discretisation"]["time_step_s"])
+    run = dsim.prepare(system, dt=dt, duration=30 * dt,
+                       options=dict(opts, checkpoint_interval_s=7 * dt, start_impulse_n_s=0.0),
+                       axle_load=axle)
+    dsim.run(run, log=None)
+    assert run.step == run.n_steps == 30
+    assert np.all(run.arrays["rec"][:, 0, 2] > 0)  # F3 recorded at every step

@@ -138,7 +138,7 @@ def started_run(system_I):
     return system, options, dt, duration, axle, model, res, ref
 
 
-@pytest.mark.validate  # two 1200-step runs of the nonlinear loop: minutes (make validate)
+@pytest.mark.validate  # an analysis and two 1200-step runs of the nonlinear loop: ~40 s
 def test_time_domain_run_follows_the_eigenvalue(started_run):
     """Issue 13's cross-check: a time-domain run (Kalker's non-steady contact, the nonlinear
     model, tangential tolerance 1e-7) started from the equilibrium plus a small multiple of a

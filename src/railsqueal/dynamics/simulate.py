@@ -285,8 +285,10 @@ def run(run: Run, *, checkpoint=None, log=None) -> Run:
         rate = steps / max(time.perf_counter() - t_start, 1e-9)
         bar.update(steps, f"t = {run.step * run.dt * 1e3:.3f} ms, {rate:.0f} steps/s, "
                           f"max {sweeps} solver sweeps")
-        if checkpoint is not None and run.step >= next_ckpt and run.step < run.n_steps:
-            checkpoint(run)
+        if run.step >= next_ckpt:
+            # (advanced without a callback too: else the next chunk would end here again)
+            if checkpoint is not None and run.step < run.n_steps:
+                checkpoint(run)
             next_ckpt += every
     bar.close()
     return run
