@@ -141,7 +141,8 @@ def render(frame: pd.DataFrame, spec: TableSpec,
     return {"csv": csv, "md": "\n".join(md) + "\n", "html": page}
 
 
-def _atomic_write(path: Path, text: str) -> Path:
+def atomic_write_text(path: Path, text: str) -> Path:
+    """``text`` to ``path`` through a temporary beside it (fsynced), renamed."""
     tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
     try:
         with open(tmp, "w", encoding="utf-8", newline="") as fh:
@@ -163,4 +164,4 @@ def write_table(frame: pd.DataFrame, spec: TableSpec, out_dir: str | Path, name:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     text = render(frame, spec, provenance)
-    return [_atomic_write(out_dir / f"{name}.{fmt}", text[fmt]) for fmt in formats]
+    return [atomic_write_text(out_dir / f"{name}.{fmt}", text[fmt]) for fmt in formats]

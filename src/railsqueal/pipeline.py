@@ -45,6 +45,7 @@ STAGE_SOURCES: dict[str, tuple[str, ...]] = {
         "wheelset/*.py",
         "geometry/profiles.py",
         "_tables.py",
+        "_plot.py",
     ),
     "rail-modes": (
         *_COMMON_SOURCES,
@@ -73,8 +74,8 @@ STAGE_SOURCES: dict[str, tuple[str, ...]] = {
                   "stability/*.py", "track/moving_frame.py", "track/stage.py",
                   "track/rail_modes.py", "track/section.py", "fem/waveguide.py",
                   "wheelset/rotation.py", "curving/vehicle.py"),
-    "stability-table": (*_COMMON_SOURCES, "stability/stage.py", "data/paper_*"),
-    "squeal-map": (*_COMMON_SOURCES, "stability/stage.py", "_plot.py", "analysis/sim_figures.py"),
+    "stability-table": (*_COMMON_SOURCES, "stability/stage.py", "_tables.py", "data/paper_*"),
+    "squeal-map": (*_COMMON_SOURCES, "stability/stage.py", "_tables.py", "_plot.py"),
     "warmup": ("__init__.py", "_env.py", "warmup.py", "contact/*.py", "curving/creep.py",
                "dynamics/*.py"),
 }
@@ -257,9 +258,10 @@ def checkpoint_path(output: str | Path) -> Path:
     return output.parent / f".{output.name}.checkpoint.h5"
 
 
-def _coupled_system(cfg: Mapping, sim_id: str, wheelset, rail, curving, stage: str):
-    """(full config, CoupledSystem, options, vehicle) of simulation ``sim_id`` from the three
-    artifacts, their digests checked (shared by the simulate and stability stages)."""
+def _coupled_system(cfg: Mapping, sim_id: str, wheelset, rail, curving):
+    """(full config, CoupledSystem, options, vehicle, wheelset datasets) of simulation
+    ``sim_id`` from the three artifacts, their digests checked (shared by the simulate and
+    stability stages)."""
     from railsqueal.curving.vehicle import vehicle_from_config
     from railsqueal.dynamics.system import assemble
     from railsqueal.track.section import Outline60E1
@@ -277,8 +279,7 @@ def _coupled_system(cfg: Mapping, sim_id: str, wheelset, rail, curving, stage: s
     system = assemble(ws.datasets, rl.datasets, cv.datasets, sim=sim, options=options,
                       materials=full["materials"]["steel"], geometry=full["geometry"],
                       rail_height=Outline60E1().height)
-    system.info["wheelset_datasets"] = ws.datasets
-    return full, system, options, vehicle
+    return full, system, options, vehicle, ws.datasets
 
 
 def run_simulate(
@@ -296,8 +297,7 @@ def run_simulate(
     from railsqueal.dynamics.system import GRAVITY
 
     log = log or sys.stderr
-    full, system, options, vehicle = _coupled_system(cfg, sim_id, wheelset, rail, curving,
-                                                     "simulate")
+    full, system, options, vehicle, _ = _coupled_system(cfg, sim_id, wheelset, rail, curving)
     disc = full["discretisation"]
     run = dsim.prepare(system, dt=float(disc["time_step_s"]), duration=float(disc["duration_s"]),
                        options=options, axle_load=vehicle.axle_load(GRAVITY))
@@ -450,14 +450,14 @@ def run_stability(cfg: Mapping, sim_id: str, output: str | Path, *, wheelset: st
     from railsqueal.stability import stage
 
     log = log or sys.stderr
-    full, system, options, _ = _coupled_system(cfg, sim_id, wheelset, rail, curving, "stability")
+    full, system, options, _, ws_datasets = _coupled_system(cfg, sim_id, wheelset, rail, curving)
     opts = stage.options(full.get("stability"))
     dt = float(full["discretisation"]["time_step_s"])
     states, forces, steps = start_tangential(system, dt, float(opts["tangential_tolerance"]),
                                              int(options.get("tangential_max_sweeps", 5000)))
     res, cpu = stage.run_analysis(system, states, dt, opts,
-                                  float(full["discretisation"]["f_max_hz"]), log=log)
-    labels = stage.wheel_mode_labels(system.info["wheelset_datasets"])
+                                  float(full["discretisation"]["f_max_hz"]))
+    labels = stage.wheel_mode_labels(ws_datasets)
     raw = stage.datasets(res, labels)
     raw["contact/start_forces"] = (forces, "N", "[inner, outer] × (F1, F2, F3) of the "
                                    "stationary contact states linearised about")

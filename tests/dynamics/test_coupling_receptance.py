@@ -322,6 +322,17 @@ def _max_error(r, s, i):
     return float(np.max(np.abs(np.abs(M[k]) / np.abs(P[k]) - 1.0)))
 
 
+def _assert_prediction(r, model):
+    """The checks both impulse tests share: the receptances' own consistency and truncation,
+    enough frequencies away from anti-resonances, and the error within TOLERANCE and the
+    model's tighter bound."""
+    assert r["check"] < 1e-8
+    assert r["tail"] < 1e-7
+    assert r["keep"].mean() > 0.8
+    assert r["err"][r["keep"]].max() < TOLERANCE
+    assert r["err"][r["keep"]].max() < TIGHT[model]
+
+
 @pytest.mark.parametrize("side", [0, 1], ids=["inner", "outer"])
 def test_vertical_impulse_matches_the_coupled_receptance_prediction(damped_I, side):
     """Tangential forces frozen, 1e-3 N s impulse along x3 at one contact: |F3(f)| of both
@@ -332,11 +343,7 @@ def test_vertical_impulse_matches_the_coupled_receptance_prediction(damped_I, si
     r = _compare(system, opts, axle_load, model="frozen", direction=2, J=1e-3, side=side,
                  response_component=2)
     _report(f"vertical impulse at the {('inner', 'outer')[side]} contact, its F3", r)
-    assert r["check"] < 1e-8
-    assert r["tail"] < 1e-7
-    assert r["keep"].mean() > 0.8
-    assert r["err"][r["keep"]].max() < TOLERANCE
-    assert r["err"][r["keep"]].max() < TIGHT["frozen"]
+    _assert_prediction(r, "frozen")
     # frozen: no tangential perturbation at all
     assert np.all(r["meas"][:, :, :2] == 0.0)
     # the other contact, coupled through the wheelset
@@ -353,11 +360,7 @@ def test_lateral_impulse_matches_the_coupled_receptance_prediction(damped_I, sid
     r = _compare(system, opts, axle_load, model="linear", direction=1, J=1e-3, side=side,
                  response_component=1)
     _report(f"lateral impulse at the {('inner', 'outer')[side]} contact, its F2", r)
-    assert r["check"] < 1e-8
-    assert r["tail"] < 1e-7
-    assert r["keep"].mean() > 0.8
-    assert r["err"][r["keep"]].max() < TOLERANCE
-    assert r["err"][r["keep"]].max() < TIGHT["linear"]
+    _assert_prediction(r, "linear")
     for s in range(2):
         for i in range(3):
             assert _max_error(r, s, i) < TOLERANCE, (s, i)

@@ -44,7 +44,7 @@ def test_open_loop_poles_are_the_dense_eigenvalues(small):
     Aw, Ar = _dense_structure(system)
     ref = np.concatenate([np.linalg.eigvals(Aw), np.linalg.eigvals(Ar), np.linalg.eigvals(Ar)])
     poles = model.all_poles
-    r = model.rigid_radius
+    r = model.cluster_radius
     flex_p = np.sort_complex(poles[np.abs(poles) > r])
     flex_r = np.sort_complex(ref[np.abs(ref) > r])
     assert flex_p.size == flex_r.size
@@ -87,7 +87,7 @@ def test_contact_removed_returns_the_open_loop_poles(small):
 
     system, model = small
     poles = model.all_poles
-    starts = np.nonzero((model.owner == 0) & (poles.imag > model.rigid_radius)
+    starts = np.nonzero((model.owner == 0) & (poles.imag > model.cluster_radius)
                         & (poles.imag < 2 * math.pi * F_MAX))[0]
     lam = coupled_eigenvalues(model, lambda s: np.zeros((6, 6)), starts,
                               dH=lambda s: np.zeros((6, 6)))

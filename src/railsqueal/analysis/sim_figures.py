@@ -19,14 +19,12 @@ fixed size (``FIGSIZE`` inches at ``DPI``), returning the paths:
 
 from __future__ import annotations
 
-import os
-import uuid
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
-from railsqueal._plot import pyplot_into
+from railsqueal._plot import pyplot_into, save_png_pdf
 from railsqueal.analysis.peaks import PeakSet, phase_intervals, slip_phases
 from railsqueal.analysis.spectrum import Spectrum
 from railsqueal.contact.types import ADHESION, OUTSIDE, SLIP
@@ -42,22 +40,8 @@ SIDES = ("inner", "outer")
 
 
 def _save(fig, out_dir: Path, stem: str) -> list[Path]:
-    """``stem``.png and ``stem``.pdf, each to a temporary beside it and renamed.  The layout is
-    computed once (a first draw), then frozen for both formats."""
-    fig.canvas.draw()
-    fig.set_layout_engine("none")
-    paths = []
-    for ext in ("png", "pdf"):
-        path = out_dir / f"{stem}.{ext}"
-        tmp = out_dir / f".{stem}.{uuid.uuid4().hex}.tmp.{ext}"
-        try:
-            fig.savefig(tmp, dpi=DPI, format=ext)
-            os.replace(tmp, path)
-        finally:
-            if tmp.exists():
-                tmp.unlink()
-        paths.append(path)
-    return paths
+    """``stem``.png and ``stem``.pdf at the figures' DPI (:func:`railsqueal._plot.save_png_pdf`)."""
+    return save_png_pdf(fig, out_dir, stem, DPI)
 
 
 def _get(ds, name) -> np.ndarray:

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import scipy.linalg as sl
@@ -85,10 +86,10 @@ class DiscreteContact:
         interest); else through the Schur form."""
         z = np.exp(s * self.dt)
         if self._series_ok(z):
-            K = self.markov.shape[0]
-            zk = np.exp(-s * self.dt * np.arange(K))
+            k = self._term_index
+            zk = np.exp(-s * self.dt * k)
             H = np.tensordot(zk, self.markov, axes=(0, 0))
-            dH = -self.dt * np.tensordot(np.arange(K) * zk, self.markov, axes=(0, 0))
+            dH = -self.dt * np.tensordot(k * zk, self.markov, axes=(0, 0))
             return H, dH
         k = self.T.shape[0]
         Tz = self.T - z * np.eye(k)
@@ -99,7 +100,12 @@ class DiscreteContact:
         dHdz = self.SZ @ (-X - z * Y)
         return H, dHdz * self.dt * z
 
-    @property
+    @cached_property
+    def _term_index(self) -> np.ndarray:
+        """0 … K−1 as floats (the impulse response's term numbers)."""
+        return np.arange(self.markov.shape[0], dtype=float)
+
+    @cached_property
     def _tail(self) -> float:
         h = self.markov
         return float(np.abs(h[-1]).max() / max(np.abs(h[0]).max(), 1e-300))

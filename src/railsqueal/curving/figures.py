@@ -118,20 +118,12 @@ def contact_points_figure(states: Mapping[str, Mapping], plt=None):
 
 def make_figures(states: Mapping[str, Mapping], out_dir) -> list[Path]:
     """``fig3_contact_points.png`` into ``out_dir`` (created); returns its path."""
-    import os
-    import uuid
 
-    from railsqueal._plot import pyplot_into
+    from railsqueal._plot import pyplot_into, save_atomic
 
     plt, out = pyplot_into(out_dir)
     fig = contact_points_figure(states, plt)
-    path = out / FIGURE_NAME
-    tmp = out / f".{path.stem}.{uuid.uuid4().hex}.tmp.png"
     try:
-        fig.savefig(tmp, dpi=130)
-        os.replace(tmp, path)
+        return [save_atomic(fig, out / FIGURE_NAME, 130)]
     finally:
-        if tmp.exists():
-            tmp.unlink()
         plt.close(fig)
-    return [path]

@@ -119,7 +119,7 @@ def structure_model(system) -> ModalModel:
         outs.append(np.arange(3 * s, 3 * s + 3))
         ins.append(np.arange(3 * s, 3 * s + 3))
     model = ModalModel.combine(parts, outs, ins, 6, 6)
-    model.rigid_radius = radius  # type: ignore[attr-defined]
+    model.cluster_radius = radius
     return model
 
 
@@ -133,9 +133,9 @@ def contact_elements(system, states, dt: float) -> list[DiscreteContact]:
     return out
 
 
-def contact_law(system, elements, *, tangential: bool = True):
+def contact_law(system, elements):
     """H(s), dH/ds (6 × 6): f = H y per contact, δF3 = k_n δδ, (δF1, δF2) = H_t (δξ1, δξ2,
-    k_n δδ). ``tangential=False``: normal contact only (the tangential forces held)."""
+    k_n δδ)."""
     kn = [1.5 * c.K_H * math.sqrt(c.delta_bar) for c in system.contacts]
 
     def law(s):
@@ -144,11 +144,10 @@ def contact_law(system, elements, *, tangential: bool = True):
         for k, e in enumerate(elements):
             o = 3 * k
             H[o + 2, o] = kn[k]
-            if tangential:
-                Ht, dHt = e.transfer_s(s)
-                for M_, Mt in ((H, Ht), (dH, dHt)):
-                    M_[o:o + 2, o] = kn[k] * Mt[:, 2]
-                    M_[o:o + 2, o + 1:o + 3] = Mt[:, 0:2]
+            Ht, dHt = e.transfer_s(s)
+            for M_, Mt in ((H, Ht), (dH, dHt)):
+                M_[o:o + 2, o] = kn[k] * Mt[:, 2]
+                M_[o:o + 2, o + 1:o + 3] = Mt[:, 0:2]
         return H, dH
 
     cache = {}
@@ -237,20 +236,20 @@ def _mode_content(system, s, f):
 
 
 def analyse(system, states, dt: float, *, f_max_hz: float, rail_screen: float = 0.2,
-            tangential: bool = True, model: ModalModel | None = None,
+            model: ModalModel | None = None,
             max_iterations: int = 100, describe: int = 50) -> Stability:
     """Closed-loop eigenvalues of ``system`` linearised about the stationary contact states
     ``states`` (the time loop's start), the contact step at time step ``dt``."""
     model = model or structure_model(system)
     elements = contact_elements(system, states, dt)
-    H, dH = contact_law(system, elements, tangential=tangential)
+    H, dH = contact_law(system, elements)
     starts = _start_poles(model, H, f_max_hz, rail_screen)
     res = coupled_eigenvalues(model, H, starts, dH=dH, maxit=max_iterations,
                               return_details=True)
     lam = res.eigenvalues
     poles = model.all_poles
     rigid = (model.owner[res.start_pole] == 0) & (np.abs(poles[res.start_pole])
-                                                  < model.rigid_radius)
+                                                  < model.cluster_radius)
     k = lam.size
     wheel_mode = np.full(k, -1, dtype=np.int64)
     wheel_share = np.full(k, np.nan)

@@ -53,6 +53,7 @@ class ModalModel:
     R: np.ndarray  #: (n, m_in) w_jᴴ B / (w_jᴴ v_j)
     blocks: list = field(default_factory=list)  #: [(T_b, C_b, R_b)]
     owner: np.ndarray | None = None  #: (n + Σ k_b,) int label per entry of all_poles
+    cluster_radius: float = 0.0  #: |λ| below which eigenvalues form the rigid-body cluster
 
     @property
     def m_out(self) -> int:
@@ -167,7 +168,8 @@ class ModalModel:
         simple = ~inc & (group < 0)
         Vk, Wk = V[:, simple], W[:, simple]
         norm = np.einsum("ij,ij->j", Wk.conj(), Vk)
-        model = cls(poles=lam[simple], U=C @ Vk, R=(Wk.conj().T @ B) / norm[:, None])
+        model = cls(poles=lam[simple], U=C @ Vk, R=(Wk.conj().T @ B) / norm[:, None],
+                    cluster_radius=cluster_radius)
         k = int(np.count_nonzero(inc))
         if k:
             Q, Y, T1 = _cluster_subspace(A, k, cluster_radius)

@@ -14,21 +14,14 @@ import numpy as np
 
 from railsqueal.stability.coupled import Stability, analyse
 
-__all__ = ["DEFAULTS", "run_analysis", "datasets", "stability_table", "write_table",
+__all__ = ["options", "run_analysis", "datasets", "stability_table", "write_table",
            "wheel_mode_labels", "squeal_map_frame", "squeal_map_figure", "write_squeal_map"]
 
-#: defaults of the ``stability`` config section (schema: config.schema.json)
-DEFAULTS = {
-    "f_max_hz": None,  # None: discretisation.f_max_hz
-    "tangential_tolerance": 1e-10,
-    "rail_screen": 0.2,
-    "least_damped": 10,
-    "max_iterations": 100,
-}
-
-
 def options(section: Mapping | None) -> dict:
-    return {**DEFAULTS, **(section or {})}
+    """The ``stability`` section over its schema defaults (config.schema.json)."""
+    from railsqueal.config import section_defaults
+
+    return {**section_defaults("stability"), **(section or {})}
 
 
 def wheel_mode_labels(ws: Mapping) -> list[str]:
@@ -43,8 +36,8 @@ def wheel_mode_labels(ws: Mapping) -> list[str]:
             for a, b, c, p in zip(n, m, d, part, strict=True)]
 
 
-def run_analysis(system, states, dt: float, opts: Mapping, f_max_default: float,
-                 log=None) -> tuple[Stability, float]:
+def run_analysis(system, states, dt: float, opts: Mapping,
+                 f_max_default: float) -> tuple[Stability, float]:
     """The analysis and its CPU time (s)."""
     o = options(opts)
     f_max = float(o["f_max_hz"] if o["f_max_hz"] is not None else f_max_default)
@@ -164,12 +157,12 @@ CAPTION = ("Linear stability of each simulation about the time-domain model's ow
 
 def write_table(frame, out_dir: Path) -> list[Path]:
     """results/tables/stability.{csv,md} (atomic)."""
-    from railsqueal.wheelset.report import _atomic_write
+    from railsqueal._tables import atomic_write_text
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    csv = _atomic_write(out_dir / "stability.csv", frame.to_csv(index=False))
-    md = _atomic_write(out_dir / "stability.md",
+    csv = atomic_write_text(out_dir / "stability.csv", frame.to_csv(index=False))
+    md = atomic_write_text(out_dir / "stability.md",
                        "# Stability — unstable eigenvalues per simulation\n\n" + CAPTION
                        + "\n\n" + frame.to_markdown(index=False) + "\n")
     return [csv, md]
@@ -204,8 +197,7 @@ def squeal_map_frame(results: Mapping[str, Mapping], entries: Mapping[str, Mappi
 def squeal_map_figure(frame, out_dir: Path) -> list[Path]:
     """Per added-damping value, the map radius × friction of the maximum growth rate (colour;
     > 0 unstable, hatched) with its frequency written in each cell. PNG + PDF."""
-    from railsqueal._plot import pyplot_into
-    from railsqueal.analysis.sim_figures import _save
+    from railsqueal._plot import pyplot_into, save_png_pdf
 
     plt, out_dir = pyplot_into(out_dir)
     damp = sorted(frame["added wheel axial damping ratio (1)"].unique())
@@ -233,15 +225,15 @@ def squeal_map_figure(frame, out_dir: Path) -> list[Path]:
         ax.set_title(f"Squeal map: max growth rate, added axial damping ζ = {z:g}")
         fig.colorbar(im, ax=ax, label="max growth rate σ of the flexible eigenvalues (1/s)")
     fig.tight_layout()
-    paths = _save(fig, out_dir, "squeal_map")
+    paths = save_png_pdf(fig, out_dir, "squeal_map", 120)
     plt.close(fig)
     return paths
 
 
 def write_squeal_map(frame, out_dir: Path) -> list[Path]:
-    from railsqueal.wheelset.report import _atomic_write
+    from railsqueal._tables import atomic_write_text
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    csv = _atomic_write(out_dir / "squeal_map.csv", frame.to_csv(index=False))
+    csv = atomic_write_text(out_dir / "squeal_map.csv", frame.to_csv(index=False))
     return [csv, *squeal_map_figure(frame, out_dir)]

@@ -19,8 +19,6 @@ amplitude has no meaning).  matplotlib Agg, PNG.
 
 from __future__ import annotations
 
-import os
-import uuid
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -95,14 +93,9 @@ def _boundary_polylines(tri6):
 
 
 def _save(fig, path: Path) -> Path:
-    tmp = path.with_name(f".{path.stem}.{uuid.uuid4().hex}.tmp.png")
-    try:
-        fig.savefig(tmp, dpi=130)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
+    from railsqueal._plot import save_atomic
+
+    return save_atomic(fig, path, 130)
 
 
 def _meridian(ax, nodes, segs, shape, bbox, title, component=1):

@@ -23,9 +23,7 @@ correspond exactly to wheelset modes", Table 6 caption).
 from __future__ import annotations
 
 import csv
-import os
 import re
-import uuid
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -255,20 +253,6 @@ def _markdown(df: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _atomic_write(path: Path, text: str) -> Path:
-    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
-    try:
-        with open(tmp, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
-
-
 def write_report(datasets, out_dir: Path) -> list[Path]:
     """Write ``modes.csv``, ``table6_comparison.csv`` and ``modes.md`` (both tables) into
     ``out_dir`` (created); each file goes to a temporary beside it and is renamed."""
@@ -279,11 +263,11 @@ def write_report(datasets, out_dir: Path) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     tab = mode_table(datasets)
     cmp_ = table6_comparison(datasets)
-    from railsqueal._tables import display_frame, render
+    from railsqueal._tables import atomic_write_text, display_frame, render
 
     spec = TABLE6_COMPARISON_SPEC
-    paths = [_atomic_write(out_dir / "modes.csv", tab.to_csv(index=False)),
-             _atomic_write(out_dir / "table6_comparison.csv", render(cmp_, spec)["csv"])]
+    paths = [atomic_write_text(out_dir / "modes.csv", tab.to_csv(index=False)),
+             atomic_write_text(out_dir / "table6_comparison.csv", render(cmp_, spec)["csv"])]
     short = display_frame(cmp_[["squeal_frequency_hz", "paper_mode_frequency_hz", "paper_mode",
                                 "simulations", "our_label", "our_frequency_hz",
                                 "difference_percent", "flag", "note"]], spec)
@@ -300,5 +284,5 @@ def write_report(datasets, out_dir: Path) -> list[Path]:
           + "\n## All modes\n\n"
           + _markdown(tab[["mode", "frequency_hz", "n", "kind", "m", "direction", "part",
                            "part_direction", "label"]]))
-    paths.append(_atomic_write(out_dir / "modes.md", md))
+    paths.append(atomic_write_text(out_dir / "modes.md", md))
     return paths
