@@ -2,8 +2,9 @@
 
 Usage: python benchmarks/bench_stability.py WORKDIR CONFIG SIM [F_MAX_HZ]
 
-WORKDIR holds results/wheelset/modes.h5, results/track/rail_modes.h5 and
-results/curving/SIM.h5 of CONFIG (e.g. a finished `snakemake --configfile CONFIG` run). Prints
+WORKDIR holds <results_dir>/wheelset/modes.h5, <results_dir>/track/rail_modes.h5 and
+<results_dir>/curving/SIM.h5 of CONFIG (its ``results_dir``: results/ or results/test/; e.g. a
+finished `snakemake --configfile CONFIG` run). Prints
 the CPU time of each part (structure model, stationary contact states, linearised contact
 steps, eigenvalue search) and the search's counts; results go to docs/benchmarks.md.
 """
@@ -31,9 +32,10 @@ def main(argv):
     cfg = rsconfig.load(cfg_path)
     full = pipeline._with_simulations(cfg, sim_id)
     sim = rsconfig.simulation(full, sim_id)
-    ws = io.read_artifact(work / "results/wheelset/modes.h5")
-    rl = io.read_artifact(work / "results/track/rail_modes.h5")
-    cv = io.read_artifact(work / f"results/curving/{sim_id}.h5")
+    results = work / str(cfg.get("results_dir", "results"))
+    ws = io.read_artifact(results / "wheelset/modes.h5")
+    rl = io.read_artifact(results / "track/rail_modes.h5")
+    cv = io.read_artifact(results / f"curving/{sim_id}.h5")
     veh = vehicle_from_config(full.get("vehicle"))
     opts = {**full["contact"], **full["dynamics"], "rotating": True,
             "convective_creepage": bool(sim.get("convective_creepage", True)),

@@ -134,7 +134,7 @@ simulations:                   # Table 1
   - {id: IV-norot,  radius_m: 120.0, speed_kmh: 39.13, friction: 0.60, rotating_wheelset: false}
 
 stability:                     # linear stability analysis of every simulation (issue 13)
-  f_max_hz: 5000.0             # eigenvalues up to 5 kHz (~15 min CPU per simulation; null: 9 kHz)
+  f_max_hz: null               # eigenvalues up to discretisation.f_max_hz (9 kHz; ~40 s CPU per simulation)
   tangential_tolerance: 1.0e-10
-  rail_screen: 0.2
+  rail_screen: 1.0
   least_damped: 10

@@ -80,6 +80,25 @@ def test_receptance_equals_a_direct_solve(small):
         np.testing.assert_allclose(model.G(s), G, rtol=1e-8, atol=1e-8 * np.abs(G).max())
 
 
+def test_receptance_derivative_and_pole_trace(small):
+    """The compiled sums of G_dG_trace: dG/ds equals a central difference of G (step h =
+    1e-6|s|: truncation (h/d)² ≲ 1e-7 at a distance d ≳ 3 1/s from the nearest pole, round-off
+    ε d/h ≲ 1e-11; tolerance 1e-5), and the trace
+    Σ 1/(s − λ_k) equals the sum over the eigenvalues of the dense matrices — which checks the
+    2 × 2 blocks' and the rigid cluster's tr (sI − T)⁻¹ too."""
+    system, model = small
+    Aw, Ar = _dense_structure(system)
+    lam = np.concatenate([np.linalg.eigvals(Aw), np.linalg.eigvals(Ar), np.linalg.eigvals(Ar)])
+    for s in (1j * 2 * math.pi * 137.0, 30.0 + 1j * 2 * math.pi * 780.0, 5.0 + 2j):
+        g, dg, trace = model.G_dG_trace(s)
+        ref = np.sum(1.0 / (s - lam))
+        assert abs(trace - ref) <= 1e-9 * np.sum(np.abs(1.0 / (s - lam)))
+        h = 1e-6 * abs(s)
+        fd = (model.G(s + h) - model.G(s - h)) / (2 * h)
+        np.testing.assert_allclose(dg, fd, rtol=1e-5, atol=1e-6 * np.abs(fd).max())
+        np.testing.assert_allclose(g, model.G(s), rtol=0, atol=0)
+
+
 def test_contact_removed_returns_the_open_loop_poles(small):
     """H = 0: the closed-loop eigenvalues found from the wheelset poles up to F_MAX are those
     poles, to 1e-9 (Newton–Maehly lands on them)."""

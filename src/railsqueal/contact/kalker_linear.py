@@ -38,6 +38,7 @@ import math
 from dataclasses import dataclass
 from functools import cached_property
 
+import numba
 import numpy as np
 import scipy.linalg as sl
 
@@ -49,7 +50,8 @@ __all__ = ["DiscreteContact", "linearise_nonsteady", "pressure_derivative"]
 
 @dataclass
 class DiscreteContact:
-    """The linear recursion δq_n = M δq_{n−1} + N u_n of one contact, in Schur form."""
+    """The linear recursion δq_n = M δq_{n−1} + N u_n of one contact: its impulse response,
+    and its Schur form (made on first use, for z inside the series' convergence)."""
 
     dt: float  #: time step of the recursion, s
     distance: float  #: Δ = V·Δt, m
@@ -58,14 +60,34 @@ class DiscreteContact:
     M: np.ndarray  #: (2m, 2m), ordering [q1 of all elements, q2 of all elements]
     N: np.ndarray  #: (2m, 3)
     S: np.ndarray  #: (2, 2m) δF = S δq
-    T: np.ndarray  #: Schur form of M
-    Z: np.ndarray
-    SZ: np.ndarray  #: S Z
-    NZ: np.ndarray  #: Zᴴ N
     slip_margin: float  #: smallest |s̄_I| of a slip element over the largest (0: none slips)
     stick_margin: float  #: smallest 1 − |q̄_I|/g_I of a stick element (1: none sticks)
     spectral_radius: float  #: max |eig M| (< 1: the recursion forgets its start)
     markov: np.ndarray  #: (K, 2, 3) impulse response h_k = S M^k N, k < K
+
+    @cached_property
+    def _schur(self):
+        T, Z = sl.schur(self.M, output="complex", check_finite=False)
+        return T, Z, self.S @ Z, Z.conj().T @ self.N
+
+    @property
+    def T(self) -> np.ndarray:
+        """Complex Schur form of M (M = Z T Zᴴ)."""
+        return self._schur[0]
+
+    @property
+    def Z(self) -> np.ndarray:
+        return self._schur[1]
+
+    @property
+    def SZ(self) -> np.ndarray:
+        """S Z."""
+        return self._schur[2]
+
+    @property
+    def NZ(self) -> np.ndarray:
+        """Zᴴ N."""
+        return self._schur[3]
 
     def transfer(self, z: complex) -> np.ndarray:
         """H_t(z) (2 × 3)."""
@@ -86,10 +108,9 @@ class DiscreteContact:
         interest); else through the Schur form."""
         z = np.exp(s * self.dt)
         if self._series_ok(z):
-            k = self._term_index
-            zk = np.exp(-s * self.dt * k)
-            H = np.tensordot(zk, self.markov, axes=(0, 0))
-            dH = -self.dt * np.tensordot(k * zk, self.markov, axes=(0, 0))
+            H = np.empty(self.markov.shape[1:], complex)
+            dH = np.empty_like(H)
+            impulse_series(complex(1.0 / z), self._markov_c, float(self.dt), H, dH)
             return H, dH
         k = self.T.shape[0]
         Tz = self.T - z * np.eye(k)
@@ -101,9 +122,9 @@ class DiscreteContact:
         return H, dHdz * self.dt * z
 
     @cached_property
-    def _term_index(self) -> np.ndarray:
-        """0 … K−1 as floats (the impulse response's term numbers)."""
-        return np.arange(self.markov.shape[0], dtype=float)
+    def _markov_c(self) -> np.ndarray:
+        """The impulse response, C-contiguous float (for the compiled series)."""
+        return np.ascontiguousarray(self.markov, dtype=float)
 
     @cached_property
     def _tail(self) -> float:
@@ -190,16 +211,15 @@ def linearise_nonsteady(st, *, F3: float, a: float, b: float, mu: float, distanc
     S = np.zeros((2, k))
     S[0, :m] = dx * dy
     S[1, m:] = dx * dy
-    T, Z = sl.schur(M, output="complex", check_finite=False)
     markov = _impulse_response(M, N, S)
     qn = np.hypot(q1, q2)
     stick = ~slip
     return DiscreteContact(
         dt=float(dt), distance=float(distance), n_elements=m, n_slip=int(slip.sum()),
-        M=M, N=N, S=S, T=T, Z=Z, SZ=S @ Z, NZ=Z.conj().T @ N,
+        M=M, N=N, S=S,
         slip_margin=float(smag[slip].min() / smag.max()) if slip.any() else 0.0,
         stick_margin=float(np.min(1.0 - qn[stick] / g[stick])) if stick.any() else 1.0,
-        spectral_radius=float(np.max(np.abs(np.diag(T)))), markov=markov)
+        spectral_radius=float(np.max(np.abs(np.linalg.eigvals(M)))), markov=markov)
 
 
 def _impulse_response(M, N, S, *, rtol: float = 1e-15, max_terms: int = 20000) -> np.ndarray:
@@ -216,3 +236,31 @@ def _impulse_response(M, N, S, *, rtol: float = 1e-15, max_terms: int = 20000) -
             break
         X = M @ X
     return np.asarray(out)
+
+
+@numba.njit(cache=True)
+def impulse_series(w, markov, dt, H, dH):
+    """H = Σ_k h_k w^k and dH/ds = −Δt Σ_k k h_k w^k with w = e^{−sΔt} (``markov`` (K, p, q);
+    ``H``, ``dH`` (p, q) overwritten). The powers of w by recurrence, restarted from an exact
+    power every 64 terms so the rounding does not accumulate over 10⁴ terms."""
+    K = markov.shape[0]
+    p = markov.shape[1]
+    q = markov.shape[2]
+    for a in range(p):
+        for b in range(q):
+            H[a, b] = 0.0
+            dH[a, b] = 0.0
+    wk = 1.0 + 0j
+    for k in range(K):
+        if k % 64 == 0 and k > 0:
+            wk = w ** k
+        fk = float(k)
+        for a in range(p):
+            for b in range(q):
+                t = markov[k, a, b] * wk
+                H[a, b] += t
+                dH[a, b] += fk * t
+        wk *= w
+    for a in range(p):
+        for b in range(q):
+            dH[a, b] *= -dt

@@ -235,7 +235,7 @@ def _mode_content(system, s, f):
     return q, p
 
 
-def analyse(system, states, dt: float, *, f_max_hz: float, rail_screen: float = 0.2,
+def analyse(system, states, dt: float, *, f_max_hz: float, rail_screen: float = 1.0,
             model: ModalModel | None = None,
             max_iterations: int = 100, describe: int = 50) -> Stability:
     """Closed-loop eigenvalues of ``system`` linearised about the stationary contact states

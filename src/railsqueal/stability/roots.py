@@ -25,7 +25,7 @@ its logarithmic derivative, from each open-loop pole, with the zeros already fou
 (Maehly's deflation; Stoer & Bulirsch, *Introduction to Numerical Analysis*, §5.5), so a
 cluster of p poles yields p distinct zeros even when the coupling moves them far.
 
-Pure numpy/scipy; no files.
+numpy/scipy, with the pole sums compiled (:mod:`railsqueal.stability._kernels`); no files.
 """
 
 from __future__ import annotations
@@ -54,6 +54,10 @@ class ModalModel:
     blocks: list = field(default_factory=list)  #: [(T_b, C_b, R_b)]
     owner: np.ndarray | None = None  #: (n + Σ k_b,) int label per entry of all_poles
     cluster_radius: float = 0.0  #: |λ| below which eigenvalues form the rigid-body cluster
+    #: the simple poles as evaluated: [(poles, Uᵀ (n, P, mo), R (n, P, mi), out (P, mo),
+    #: in (P, mi))] — P parts sharing one pole set (the two rails), each on its own mo × mi
+    #: channels; built from U, R when None (one part on every channel); see :meth:`combine`
+    groups: list | None = None
 
     @property
     def m_out(self) -> int:
@@ -79,31 +83,72 @@ class ModalModel:
         return self.G_dG(s)[1]
 
     def G_dG(self, s: complex) -> tuple[np.ndarray, np.ndarray]:
-        """(G, dG/ds) at complex s; the blocks of equal size solved as one batch."""
-        r = 1.0 / (s - self.poles)
-        Ur = self.U * r
-        g = Ur @ self.R
-        dg = -(Ur * r) @ self.R
+        """(G, dG/ds) at complex s."""
+        g, dg, _ = self.G_dG_trace(s)
+        return g, dg
+
+    def G_dG_trace(self, s: complex) -> tuple[np.ndarray, np.ndarray, complex]:
+        """(G, dG/ds, Σ_k 1/(s − λ_k)) at complex s, the sum over :attr:`all_poles` (for a
+        block, tr (sI − T_b)⁻¹). Simple poles and 2 × 2 blocks in one compiled pass each
+        (:mod:`railsqueal.stability._kernels`); larger blocks (the rigid-body cluster) solved
+        as a batch per size."""
+        from railsqueal.stability import _kernels
+
+        s = complex(s)
+        g = np.zeros((self.m_out, self.m_in), complex)
+        dg = np.zeros_like(g)
+        trace = 0j
+        gf, dgf = g.reshape(-1), dg.reshape(-1)
+        for pr, pi, Pr, Pi, target, acc, parts in self._groups():
+            trace += parts * _kernels.pole_sums(s, pr, pi, Pr, Pi, target, acc, gf, dgf)
         for T, Cb, Rb in self._batches():
             k = T.shape[1]
+            if k == 2:
+                trace += _kernels.pair_sums(s, T, Cb, Rb, g, dg)
+                continue
             Z = s * np.eye(k) - T
             X = np.linalg.solve(Z, Rb)
             Y = np.linalg.solve(Z, X)
-            g = g + np.einsum("bok,bki->oi", Cb, X)
-            dg = dg - np.einsum("bok,bki->oi", Cb, Y)
-        return g, dg
+            g += np.einsum("bok,bki->oi", Cb, X)
+            dg -= np.einsum("bok,bki->oi", Cb, Y)
+            trace += np.trace(np.linalg.inv(Z), axis1=1, axis2=2).sum()
+        return g, dg, complex(trace)
+
+    def _groups(self):
+        """:attr:`groups` as the kernel reads them: pole real/imaginary parts, the residue
+        entries u r_jᵀ of every part flattened to (n, K) real/imaginary, their flat index in
+        the m_out × m_in result, a work array, the number of parts. One group of every
+        channel if :attr:`groups` is None."""
+        if self.groups is None:
+            self.groups = [(self.poles, self.U.T[:, None, :], self.R[:, None, :],
+                            np.arange(self.m_out)[None], np.arange(self.m_in)[None])]
+        cache = getattr(self, "_groups_cache", None)
+        if cache is None or cache[0] is not self.groups:
+            conv = []
+            for poles, UT, R, out, inn in self.groups:
+                prod = np.einsum("jko,jki->jkoi", UT, R).reshape(len(poles), -1)
+                target = (np.asarray(out)[:, :, None] * self.m_in
+                          + np.asarray(inn)[:, None, :]).reshape(-1).astype(np.int64)
+                poles = np.asarray(poles, dtype=complex)
+                conv.append((np.ascontiguousarray(poles.real), np.ascontiguousarray(poles.imag),
+                             np.ascontiguousarray(prod.real), np.ascontiguousarray(prod.imag),
+                             target, np.zeros((4, target.size)), np.shape(UT)[1]))
+            cache = (self.groups, conv)
+            self._groups_cache = cache
+        return cache[1]
 
     def _batches(self):
         """The blocks stacked by size: [(T (nb, k, k), C (nb, m_out, k), R (nb, k, m_in))]."""
-        key = tuple(id(b[0]) for b in self.blocks)
+        key = (len(self.blocks), id(self.blocks[0][0]) if self.blocks else 0,
+               id(self.blocks[-1][0]) if self.blocks else 0)
         cache = getattr(self, "_batch_cache", None)
         if cache is None or cache[0] != key:
             sizes = sorted({b[0].shape[0] for b in self.blocks})
             out = []
             for k in sizes:
                 sel = [b for b in self.blocks if b[0].shape[0] == k]
-                out.append((np.stack([b[0] for b in sel]), np.stack([b[1] for b in sel]),
-                            np.stack([b[2] for b in sel])))
+                out.append(tuple(np.ascontiguousarray(np.stack([b[i] for b in sel]),
+                                                      dtype=complex) for i in range(3)))
             cache = (key, out)
             self._batch_cache = cache
         return cache[1]
@@ -112,7 +157,8 @@ class ModalModel:
     def combine(cls, parts, out_index, in_index, m_out: int, m_in: int) -> ModalModel:
         """Sum of independent substructures: part i maps its inputs/outputs to the global
         channels ``in_index[i]`` / ``out_index[i]`` (G = Σ_i E_i G_i F_iᵀ). ``owner`` of the
-        result: the part index."""
+        result: the part index. Parts that share one pole array (the same object: the two
+        rails) are evaluated together, each on its own channels, one 1/(s − λ) per pole."""
         poles, Us, Rs, blocks, own_s, own_b = [], [], [], [], [], []
         for i, (p, oi, ii) in enumerate(zip(parts, out_index, in_index, strict=True)):
             oi, ii = np.asarray(oi), np.asarray(ii)
@@ -131,8 +177,16 @@ class ModalModel:
                 Rg[:, ii] = Rb
                 blocks.append((T, Cg, Rg))
                 own_b.append(np.full(T.shape[0], i))
+        groups = {}
+        for p, oi, ii in zip(parts, out_index, in_index, strict=True):
+            key = (id(p.poles), p.m_out, p.m_in)
+            groups.setdefault(key, []).append((p, np.asarray(oi), np.asarray(ii)))
+        plan = [(g[0][0].poles, np.stack([p.U.T for p, _, _ in g], axis=1),
+                 np.stack([p.R for p, _, _ in g], axis=1), np.stack([o for _, o, _ in g]),
+                 np.stack([i for _, _, i in g])) for g in groups.values()]
         return cls(poles=np.concatenate(poles), U=np.hstack(Us), R=np.vstack(Rs),
-                   blocks=blocks, owner=np.concatenate(own_s + own_b).astype(np.int64))
+                   blocks=blocks, owner=np.concatenate(own_s + own_b).astype(np.int64),
+                   groups=plan)
 
     @classmethod
     def from_first_order(cls, A, B, C, *, cluster_radius: float = 0.0, group_rtol: float = 1e-5,
@@ -237,14 +291,23 @@ class RootResult:
 
 
 def coupled_eigenvalues(model: ModalModel, H, starts=None, *, dH=None, tol: float = 1e-12,
-                        maxit: int = 100, passes: int = 1, return_details: bool = False):
+                        maxit: int = 100, passes: int = 1, multiply_all: bool = False,
+                        return_details: bool = False):
     """Closed-loop eigenvalues (Im s ≥ 0) of ``model`` with the feedback f = H(s) y.
 
     Newton–Maehly iteration on the characteristic function p(s) = det(I − H G)·Π_k (s − λ_k)
-    (the open-loop poles multiplied out, so p is analytic at them), through its logarithmic
+    (open-loop poles multiplied out, so p is analytic at them), through its logarithmic
     derivative
 
-        p'/p = tr((I − HG)⁻¹ (I − HG)') + Σ_k 1/(s − λ_k),
+        p'/p = tr((I − HG)⁻¹ (I − HG)') + Σ_k 1/(s − λ_k).
+
+    The product runs over the start poles, every pole equal to one of them (the two rails share
+    their poles) and their conjugates (all poles with ``multiply_all``, or when ``starts`` are
+    points). A pole the search does not start from has a closed-loop zero next to it that
+    nearly cancels it in det(I − HG); multiplying it out would turn that dipole into a zero of
+    p that attracts the iteration. A twin of a start pole left as a pole of p would repel it:
+    from 1e-6 off, Newton's step doubles the distance each time (≈ 20 wasted steps). The
+    zeros are those of det(I − HG) either way.
 
     with the zeros already found (and their conjugates) divided out: Δs = −1/(p'/p −
     Σ_r 1/(s − r)). Started next to each of ``starts``; a zero that comes out real uses up
@@ -258,6 +321,18 @@ def coupled_eigenvalues(model: ModalModel, H, starts=None, *, dH=None, tol: floa
     m = model.m_in
     eye = np.eye(m)
     nev = [0]
+    if starts is None:
+        starts = np.nonzero(poles.imag >= 0.0)[0]
+    starts = np.asarray(starts)
+    if multiply_all or np.iscomplexobj(starts):
+        multiplied = None  # every pole: the kernel's trace
+    else:
+        sp_ = poles[starts.astype(np.int64)]
+        twin = np.zeros(poles.size, bool)
+        for x in np.unique(sp_):
+            twin |= np.abs(poles - x) <= 1e-12 * max(abs(x), 1.0)
+        sp_ = poles[twin]
+        multiplied = np.concatenate([sp_, sp_[sp_.imag > 0.0].conj()])
 
     def dHs(s):
         if dH is not None:
@@ -268,10 +343,12 @@ def coupled_eigenvalues(model: ModalModel, H, starts=None, *, dH=None, tol: floa
     def logder(s, found):
         nev[0] += 1
         Hs = H(s)
-        Gs, dGs = model.G_dG(s)
+        Gs, dGs, pole_trace = model.G_dG_trace(s)
         T = eye - Hs @ Gs
         Tp = -(dHs(s) @ Gs + Hs @ dGs)
-        val = np.trace(np.linalg.solve(T, Tp)) + np.sum(1.0 / (s - poles))
+        if multiplied is not None:
+            pole_trace = np.sum(1.0 / (s - multiplied))
+        val = np.trace(np.linalg.solve(T, Tp)) + pole_trace
         if found:
             r = np.asarray(found)
             val -= np.sum(1.0 / (s - r))
@@ -299,9 +376,6 @@ def coupled_eigenvalues(model: ModalModel, H, starts=None, *, dH=None, tol: floa
                 return s, it, True
         return s, maxit, False
 
-    if starts is None:
-        starts = np.nonzero(poles.imag >= 0.0)[0]
-    starts = np.asarray(starts)
     points = starts.astype(complex) if np.iscomplexobj(starts) else poles[starts.astype(np.int64)]
     labels = np.arange(points.size) if np.iscomplexobj(starts) else starts.astype(np.int64)
     order = np.argsort(points.imag, kind="stable")
