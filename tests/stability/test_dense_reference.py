@@ -196,3 +196,52 @@ def test_receptance_against_state_space(roots, name):
         G = np.asarray(model.G(s))
         assert G.shape == (3, 3)
         assert np.linalg.norm(G - ref) <= 1e-10 * np.linalg.norm(ref), s
+
+
+# ---------------------------------------------------------------------------------------------
+# the argument principle: an independent count, and the completion of a search
+# ---------------------------------------------------------------------------------------------
+
+
+def _boxes(lam):
+    """Boxes of the upper half plane: right half (the unstable ones) and two reaching into the
+    left half plane, 0.01-1.2 x the highest frequency."""
+    w = np.abs(lam.imag).max()
+    return [(lo, 0.5 * w, 0.01 * w, 1.2 * w) for lo in (0.0, -0.01 * w, -0.05 * w)]
+
+
+def _inside(lam, box):
+    return lam[(lam.real > box[0]) & (lam.real < box[1]) & (lam.imag > box[2])
+               & (lam.imag < box[3])]
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_argument_principle_counts_the_dense_eigenvalues(roots, name):
+    """count_eigenvalues on three boxes per case equals the number of dense closed-loop
+    eigenvalues inside (exact integers; one box edge passes 0.35 from an eigenvalue), and its
+    moment is their sum to 1e-3 of the box's size (a start for Newton: the boundary samples
+    are spaced by up to 0.4 rad of phase; observed ≤ 2e-4)."""
+    rm, lam, _, _ = case(name)
+    model = build(roots, rm)
+    for box in _boxes(lam):
+        c = roots.count_eigenvalues(model, rm.contact, box)
+        ref = _inside(lam, box)
+        assert c.eigenvalues == ref.size, box
+        assert abs(c.moment - ref.sum()) <= 1e-3 * abs(complex(box[1] - box[0], box[3] - box[2]))
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_completion_finds_the_eigenvalues_a_search_missed(roots, name):
+    """Given the dense eigenvalues of the widest box but the most unstable one and one stable
+    one, complete_in_box returns exactly those two, to 1e-8."""
+    rm, lam, _, _ = case(name)
+    model = build(roots, rm)
+    box = _boxes(lam)[-1]
+    ref = _inside(lam, box)
+    drop = [int(np.argmax(ref.real)), int(np.argmin(ref.real))]
+    assert ref[drop[0]].real > 0 > ref[drop[1]].real
+    given = np.delete(ref, drop)
+    added, total, _ = roots.complete_in_box(model, rm.contact, box, given)
+    assert total == ref.size and added.size == 2
+    err = oracles.match_eigenvalues(ref[drop], added)
+    assert err.max() <= RTOL_COUPLED

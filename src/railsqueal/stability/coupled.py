@@ -37,7 +37,7 @@ import numpy as np
 import scipy.linalg as sl
 
 from railsqueal.contact.kalker_linear import DiscreteContact, linearise_nonsteady
-from railsqueal.stability.roots import ModalModel, coupled_eigenvalues
+from railsqueal.stability.roots import ModalModel, complete_in_box, coupled_eigenvalues
 
 __all__ = ["structure_model", "contact_elements", "contact_law", "analyse", "Stability",
            "N_CHANNELS"]
@@ -220,6 +220,31 @@ def _start_poles(model, H, f_max_hz: float, rail_screen: float) -> np.ndarray:
     return np.nonzero(keep)[0]
 
 
+def complete_search(model, H, dH, found, *, sigma_lo: float, sigma_hi: float,
+                    f_max_hz: float):
+    """The eigenvalues the search from the poles missed in the box sigma_lo < Re s < sigma_hi,
+    1.2 × the rigid-body cluster radius < Im s < 2π f_max (:func:`roots.complete_in_box`:
+    argument principle and subdivision), and what the check found: (added eigenvalues,
+    {box, count, found_by_search, added, evaluations}). Box edges that pass within 1e-6
+    relative of a found eigenvalue are moved off it."""
+    lo_w = 1.2 * model.cluster_radius if model.cluster_radius > 0 else 1e-3
+    box = [sigma_lo, sigma_hi, lo_w, 2.0 * math.pi * f_max_hz]
+    found = np.asarray(found, dtype=complex)
+    size = np.maximum(np.abs(found), 1.0)
+    for k, part in ((0, "real"), (2, "imag"), (3, "imag")):
+        vals = getattr(found, part)
+        near = np.abs(vals - box[k]) <= 1e-6 * size
+        while np.any(near):
+            box[k] += (-1.0 if k == 0 else 1.0) * 1e-5 * float(size[near].max())
+            near = np.abs(vals - box[k]) <= 1e-6 * size
+    added, total, nev = complete_in_box(model, H, tuple(box), found, dH=dH)
+    inside = ((found.real > box[0]) & (found.real < box[1]) & (found.imag > box[2])
+              & (found.imag < box[3]))
+    return added, {"box": [float(b) for b in box], "count": int(total),
+                   "found_by_search": int(np.count_nonzero(inside)), "added": int(added.size),
+                   "evaluations": int(nev)}
+
+
 def _mode_content(system, s, f):
     """Wheelset and rail modal amplitudes of the eigenvector with contact forces f at s."""
     q = np.linalg.solve(s * s * np.eye(system.nw) + s * system.C_w + system.K_w,
@@ -236,20 +261,35 @@ def _mode_content(system, s, f):
 
 
 def analyse(system, states, dt: float, *, f_max_hz: float, rail_screen: float = 1.0,
-            model: ModalModel | None = None,
-            max_iterations: int = 100, describe: int = 50) -> Stability:
+            model: ModalModel | None = None, max_iterations: int = 100, describe: int = 50,
+            complete_above: float | None = 0.0, growth_bound: float = 1.0e4) -> Stability:
     """Closed-loop eigenvalues of ``system`` linearised about the stationary contact states
-    ``states`` (the time loop's start), the contact step at time step ``dt``."""
+    ``states`` (the time loop's start), the contact step at time step ``dt``.
+
+    ``complete_above`` (1/s, None: skipped): the search from the poles is completed by the
+    argument principle on the box complete_above < Re s < ``growth_bound``, above the rigid-body
+    cluster and below f_max (:func:`complete_search`): every eigenvalue there is found, also one
+    no pole leads to."""
     model = model or structure_model(system)
     elements = contact_elements(system, states, dt)
     H, dH = contact_law(system, elements)
     starts = _start_poles(model, H, f_max_hz, rail_screen)
     res = coupled_eigenvalues(model, H, starts, dH=dH, maxit=max_iterations,
                               return_details=True)
-    lam = res.eigenvalues
     poles = model.all_poles
     rigid = (model.owner[res.start_pole] == 0) & (np.abs(poles[res.start_pole])
                                                   < model.cluster_radius)
+    lam, start_pole = res.eigenvalues, res.start_pole
+    check = {}
+    if complete_above is not None:
+        added, check = complete_search(model, H, dH, lam, sigma_lo=float(complete_above),
+                                       sigma_hi=float(growth_bound), f_max_hz=f_max_hz)
+        if added.size:
+            lam = np.concatenate([lam, added])
+            start_pole = np.concatenate([start_pole, np.full(added.size, -1)])
+            rigid = np.concatenate([rigid, np.zeros(added.size, bool)])
+            order = np.lexsort((lam.real, lam.imag))
+            lam, start_pole, rigid = lam[order], start_pole[order], rigid[order]
     k = lam.size
     wheel_mode = np.full(k, -1, dtype=np.int64)
     wheel_share = np.full(k, np.nan)
@@ -286,11 +326,12 @@ def analyse(system, states, dt: float, *, f_max_hz: float, rail_screen: float = 
         nrm = np.abs(power[i]).sum()
         if nrm > 0:
             power[i] /= nrm
-    return Stability(eigenvalues=lam, rigid=rigid, start_pole=res.start_pole,
+    return Stability(eigenvalues=lam, rigid=rigid, start_pole=start_pole,
                      wheel_mode=wheel_mode, wheel_share=wheel_share, rail_mode=rail_mode,
                      rail_side=rail_side, wheel_energy_fraction=wfrac, contact_power=power,
                      open_loop=poles, elements=elements,
                      info={"evaluations": res.evaluations, "starts": int(starts.size),
+                           "completeness": check,
                            "failed_starts": res.failed_starts.tolist(),
                            "n_wheel_poles": int(np.count_nonzero(model.owner == 0)),
                            "n_rail_poles": int(np.count_nonzero(model.owner > 0))})

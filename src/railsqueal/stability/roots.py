@@ -30,12 +30,14 @@ numpy/scipy, with the pole sums compiled (:mod:`railsqueal.stability._kernels`);
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as sl
 
-__all__ = ["ModalModel", "coupled_eigenvalues", "RootResult"]
+__all__ = ["ModalModel", "coupled_eigenvalues", "RootResult", "count_eigenvalues", "ZeroCount",
+           "complete_in_box"]
 
 
 @dataclass
@@ -291,8 +293,8 @@ class RootResult:
 
 
 def coupled_eigenvalues(model: ModalModel, H, starts=None, *, dH=None, tol: float = 1e-12,
-                        maxit: int = 100, passes: int = 1, multiply_all: bool = False,
-                        return_details: bool = False):
+                        maxit: int = 100, passes: int = 1, multiply: str = "starts",
+                        known=(), return_details: bool = False):
     """Closed-loop eigenvalues (Im s ≥ 0) of ``model`` with the feedback f = H(s) y.
 
     Newton–Maehly iteration on the characteristic function p(s) = det(I − H G)·Π_k (s − λ_k)
@@ -301,21 +303,24 @@ def coupled_eigenvalues(model: ModalModel, H, starts=None, *, dH=None, tol: floa
 
         p'/p = tr((I − HG)⁻¹ (I − HG)') + Σ_k 1/(s − λ_k).
 
-    The product runs over the start poles, every pole equal to one of them (the two rails share
-    their poles) and their conjugates (all poles with ``multiply_all``, or when ``starts`` are
-    points). A pole the search does not start from has a closed-loop zero next to it that
-    nearly cancels it in det(I − HG); multiplying it out would turn that dipole into a zero of
-    p that attracts the iteration. A twin of a start pole left as a pole of p would repel it:
-    from 1e-6 off, Newton's step doubles the distance each time (≈ 20 wasted steps). The
-    zeros are those of det(I − HG) either way.
+    ``multiply`` = "starts": the product runs over the start poles, every pole equal to one of
+    them (the two rails share their poles) and their conjugates; "all": every pole (also
+    when ``starts`` are points); "none": p = det(I − HG) (points only: the iteration then
+    cannot land on an open-loop pole the contact does not reach). A pole the search does not
+    start from has a closed-loop zero next to it that nearly cancels it in det(I − HG);
+    multiplying it out would turn that dipole into a zero of p that attracts the iteration.
+    A twin of a start pole left as a pole of p would repel it: from 1e-6 off, Newton's step
+    doubles the distance each time (≈ 20 wasted steps). The zeros are those of det(I − HG)
+    either way.
 
-    with the zeros already found (and their conjugates) divided out: Δs = −1/(p'/p −
+    Each iteration divides out the zeros already found (and their conjugates): Δs = −1/(p'/p −
     Σ_r 1/(s − r)). Started next to each of ``starts``; a zero that comes out real uses up
     only half of a conjugate pair, so the search is repeated from the conjugate pole.
     ``dH``: derivative of H (default: central difference of H, which is smooth). ``passes``
     > 1 repeats the search from every start with all zeros found divided out (zeros that no
     pole leads to in the first pass, e.g. a mode pushed far by a stiff contact). Returns the
-    zeros sorted by (Im, Re); with ``return_details`` a :class:`RootResult`.
+    zeros sorted by (Im, Re); with ``return_details`` a :class:`RootResult`. ``known``: zeros
+    found before (Im ≥ 0), divided out from the start and not returned again.
     """
     poles = model.all_poles
     m = model.m_in
@@ -324,7 +329,11 @@ def coupled_eigenvalues(model: ModalModel, H, starts=None, *, dH=None, tol: floa
     if starts is None:
         starts = np.nonzero(poles.imag >= 0.0)[0]
     starts = np.asarray(starts)
-    if multiply_all or np.iscomplexobj(starts):
+    if multiply not in ("starts", "all", "none"):
+        raise ValueError(f"multiply: value {multiply!r}; expected 'starts', 'all' or 'none'")
+    if multiply == "none":
+        multiplied = np.zeros(0, complex)
+    elif multiply == "all" or np.iscomplexobj(starts):
         multiplied = None  # every pole: the kernel's trace
     else:
         sp_ = poles[starts.astype(np.int64)]
@@ -379,7 +388,8 @@ def coupled_eigenvalues(model: ModalModel, H, starts=None, *, dH=None, tol: floa
     points = starts.astype(complex) if np.iscomplexobj(starts) else poles[starts.astype(np.int64)]
     labels = np.arange(points.size) if np.iscomplexobj(starts) else starts.astype(np.int64)
     order = np.argsort(points.imag, kind="stable")
-    found: list[complex] = []
+    found: list[complex] = [complex(x) for x in np.atleast_1d(known)]
+    n_known = len(found)
     origin, its, failed = [], [], []
     nsimple = model.poles.size
 
@@ -446,10 +456,190 @@ def coupled_eigenvalues(model: ModalModel, H, starts=None, *, dH=None, tol: floa
                     found.append(complex(x))
                     origin.append(int(j))
                     its.append(it)
-    lam = np.asarray(found, dtype=complex)
+    lam = np.asarray(found[n_known:], dtype=complex)
     idx = np.lexsort((lam.real, lam.imag))
     if return_details:
         return RootResult(eigenvalues=lam[idx], start_pole=np.asarray(origin, dtype=np.int64)[idx],
                           iterations=np.asarray(its, dtype=np.int64)[idx],
                           failed_starts=np.asarray(failed, dtype=np.int64), evaluations=nev[0])
     return lam[idx]
+
+
+@dataclass
+class ZeroCount:
+    """The argument principle on a rectangle of the s plane (:func:`count_eigenvalues`)."""
+
+    corners: tuple  #: (σ_lo, σ_hi, ω_lo, ω_hi): Re s in 1/s, Im s in rad/s
+    winding: int  #: change of arg det(I − H G) around the boundary / 2π (zeros − poles of d)
+    open_loop: int  #: open-loop poles inside
+    evaluations: int
+    #: (1/2πi)∮ s d log p: the sum of the closed-loop eigenvalues inside (Hermite rule on the
+    #: boundary samples, fourth order in the step: a start for Newton, not a result)
+    moment: complex = 0j
+
+    @property
+    def eigenvalues(self) -> int:
+        """Closed-loop eigenvalues inside: winding + open-loop poles (the zeros of
+        p = d·Π(s − λ_k))."""
+        return self.winding + self.open_loop
+
+
+def count_eigenvalues(model: ModalModel, H, corners, *, dH=None, max_phase: float = 0.4,
+                      max_evaluations: int = 200_000) -> ZeroCount:
+    """Number of closed-loop eigenvalues inside the rectangle ``corners`` = (σ_lo, σ_hi,
+    ω_lo, ω_hi) by the argument principle, independent of the search: the change of
+    arg d(s), d = det(I − H G), along the boundary (counter-clockwise) is 2π × (zeros − poles
+    of d inside), and the closed-loop eigenvalues are the zeros of d·Π_k (s − λ_k), so their
+    number is the winding number plus the open-loop poles inside (H must be analytic in the
+    rectangle: for the discrete contact, Re s > ln ρ/Δt).
+
+    The phase is followed in steps whose change of log d, predicted by the trapezoidal rule on
+    d'/d = tr((I − HG)⁻¹ (I − HG)') (``dH``: derivative of H; default a central difference),
+    stays below ``max_phase`` rad and agrees with the change of the computed arg d to 1/4 of
+    it; a step that fails is halved. The derivative rules out a whole turn of the phase hidden
+    between two samples (the wrapped difference alone cannot see it). A zero or pole on the
+    boundary makes the count undefined: the boundary must keep clear of them (the caller
+    chooses it between the eigenvalues it knows). ``max_evaluations`` bounds the cost.
+    """
+    s_lo, s_hi, w_lo, w_hi = (float(c) for c in corners)
+    if not (s_hi > s_lo and w_hi > w_lo):
+        raise ValueError(f"corners: value {corners!r}; expected σ_lo < σ_hi and ω_lo < ω_hi")
+    eye = np.eye(model.m_in)
+    nev = [0]
+
+    def dHs(s):
+        if dH is not None:
+            return dH(s)
+        h = 1e-6 * max(abs(s), 1.0)
+        return (H(s + h) - H(s - h)) / (2.0 * h)
+
+    def log_det(s):
+        """(log d, d'/d) at s."""
+        nev[0] += 1
+        if nev[0] > max_evaluations:
+            raise RuntimeError(f"count_eigenvalues: more than {max_evaluations} evaluations on "
+                               f"the boundary of {corners!r} (a zero or pole on it?)")
+        Hs = H(s)
+        g, dg, _ = model.G_dG_trace(s)
+        T = eye - Hs @ g
+        sign, logabs = np.linalg.slogdet(T)
+        if sign == 0 or not np.isfinite(logabs):
+            raise ZeroDivisionError(f"det(I − HG) = 0 at s = {s:.6g} on the boundary")
+        rate = np.trace(np.linalg.solve(T, -(dHs(s) @ g + Hs @ dg)))
+        return complex(logabs, np.angle(sign)), complex(rate)
+
+    path = [complex(s_lo, w_lo), complex(s_hi, w_lo), complex(s_hi, w_hi), complex(s_lo, w_hi)]
+    total = 0.0
+    moment = 0j
+    for a, b in zip(path, path[1:] + path[:1], strict=True):
+        length = abs(b - a)
+        t, h = 0.0, 1.0 / 64.0
+        La, Ra = log_det(a)
+        while t < 1.0:
+            h = min(h, 1.0 - t, 0.7 * max_phase / max(abs(Ra) * length, 1e-300))
+            while True:
+                Lb, Rb = log_det(a + (t + h) * (b - a))
+                pred = 0.5 * (Ra + Rb) * h * (b - a)
+                dphi = (Lb.imag - La.imag + math.pi) % (2.0 * math.pi) - math.pi
+                if (abs(pred) <= max_phase and abs(dphi - pred.imag) <= 0.25 * max_phase
+                        and abs(Lb.real - La.real) <= 4.0):
+                    break
+                h *= 0.5
+                if h * length < 1e-13 * max(abs(a), abs(b), 1.0):
+                    raise ZeroDivisionError(f"count_eigenvalues: det(I − HG) varies too fast "
+                                            f"near s = {a + t * (b - a):.6g} (a zero or pole on "
+                                            "the boundary?)")
+            total += dphi
+            # ∫ s dL over the step, L = log d continued: [s L] − ∫ L ds with L Hermite-cubic
+            # between the two samples (values and d'/d): fourth order in the step
+            ds = h * (b - a)
+            sa = a + t * (b - a)
+            l_a = complex(La.real, 0.0)
+            l_b = complex(Lb.real, dphi)
+            moment += ((sa + ds) * l_b - sa * l_a - 0.5 * ds * (l_a + l_b)
+                       - ds * ds * (Ra - Rb) / 12.0)
+            t += h
+            La, Ra = Lb, Rb
+            h *= 2.0
+    winding = total / (2.0 * math.pi)
+    n = int(round(winding))
+    if abs(winding - n) > 1e-6:
+        raise ArithmeticError(f"count_eigenvalues: winding {winding!r} is not an integer")
+    poles = model.all_poles
+    inside = (poles.real > s_lo) & (poles.real < s_hi) & (poles.imag > w_lo) & (poles.imag < w_hi)
+    return ZeroCount(corners=(s_lo, s_hi, w_lo, w_hi), winding=n,
+                     open_loop=int(np.count_nonzero(inside)), evaluations=nev[0],
+                     moment=moment / (2j * math.pi) + complex(np.sum(poles[inside])))
+
+
+def complete_in_box(model: ModalModel, H, corners, found, *, dH=None, depth: int = 16,
+                    ways: int = 8, max_evaluations: int = 200_000):
+    """Every closed-loop eigenvalue inside the rectangle ``corners`` that ``found`` misses,
+    by the argument principle and subdivision: where :func:`count_eigenvalues` counts more
+    eigenvalues than ``found`` has inside, the box is split along its longer side into
+    ``ways`` parts (each counted again) until a box holds one missing eigenvalue and
+    Newton–Maehly from the box's moment (then its centre), with every known zero divided out,
+    converges inside it. Returns (the missing eigenvalues,
+    the count of the whole box, evaluations). A count below the found number raises (a
+    duplicate, or a zero outside its box)."""
+    found = [complex(x) for x in np.atleast_1d(found)]
+    missing: list[complex] = []
+    nev = [0]
+
+    def inside(x, b):
+        return b[0] < x.real < b[1] and b[2] < x.imag < b[3]
+
+    moments = {}
+
+    def count(b):
+        c = count_eigenvalues(model, H, b, dH=dH, max_evaluations=max_evaluations)
+        nev[0] += c.evaluations
+        moments[b] = c.moment
+        return c.eigenvalues
+
+    def search(b, n_box, level):
+        have = [x for x in found + missing if inside(x, b)]
+        if n_box <= len(have):
+            if n_box < len(have):
+                raise ArithmeticError(f"argument principle: {n_box} eigenvalues in {b!r}, "
+                                      f"{len(have)} found there")
+            return
+        if n_box - len(have) == 1:
+            # start where the box's moment puts the one missing eigenvalue, else its centre
+            guess = [complex(0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]))]
+            if b in moments:
+                guess.insert(0, moments[b] - sum(have))
+            # d alone from the moment (the unstarted poles multiplied out would attract it to
+            # their dipoles), then with every pole multiplied out (a mode the contact does not
+            # reach is a zero of p only)
+            tries = [(g, m) for g in guess for m in ("none", "all")]
+            for s0, mult in tries:
+                res = coupled_eigenvalues(model, H, np.array([s0]), dH=dH, multiply=mult,
+                                          known=found + missing, return_details=True)
+                nev[0] += res.evaluations
+                for x in res.eigenvalues:
+                    if inside(x, b):
+                        missing.append(complex(x))
+                        return
+        if level >= depth:
+            raise ArithmeticError(f"argument principle: {n_box - len(have)} eigenvalue(s) in "
+                                  f"{b!r} not located after {depth} subdivisions")
+        # split the longer side into ``ways`` parts, a little off equal spacing (a zero on a
+        # cut would make the count undefined); the last part's count is the remainder
+        k = 0 if (b[1] - b[0]) > (b[3] - b[2]) else 2
+        cuts = b[k] + (b[k + 1] - b[k]) * (np.arange(1, ways) + 0.0137) / ways
+        edges = [b[k], *cuts, b[k + 1]]
+        parts = []
+        for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+            part = list(b)
+            part[k], part[k + 1] = lo, hi
+            parts.append(tuple(part))
+        left = n_box
+        for i, part in enumerate(parts):
+            n_part = count(part) if i < len(parts) - 1 else left
+            left -= n_part
+            search(part, n_part, level + 1)
+
+    total = count(tuple(float(c) for c in corners))
+    search(tuple(float(c) for c in corners), total, 0)
+    return np.asarray(missing, dtype=complex), total, nev[0]
