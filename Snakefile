@@ -48,5 +48,5 @@ rule all:
         report_figures(result("figures/track"), "Rail modes"),
         report_figures(result("figures/contact"), "Tangential contact"),
         report_tables(rules.tables.output.tables, "Curving (Tables 2-4)"),
-        report_figures(result("figures/curving"), "Curving (Fig. 3)"),
+        report_figures(result("figures/curving"), "Curving (Figs. 3-4)"),
         report_tables(result("tables/wheelset"), "Wheelset modes"),

@@ -74,6 +74,8 @@ def test_pipeline_builds_rail_curving_and_tables(results):
         assert (results / f"tables/{name}.csv").exists()
         assert (results / f"tables/{name}.md").exists()
     assert (results / "figures/curving/fig3_contact_points.png").exists()
+    for ext in ("png", "pdf"):  # Fig. 4 of Simulation I, computed in the test config
+        assert (results / f"figures/curving/fig4_contact_patches.{ext}").exists()
     assert (results / "warmup/numba.txt").exists()
     assert len(list((results / "figures/contact").glob("*.png"))) == 2
 
@@ -248,5 +250,5 @@ def test_pipeline_builds_the_squeal_results_and_the_report(workdir, results):
     report = (results / "report.html").read_text()
     for name in ("fig7_spectrum_I.png", "table5_squeal_peaks.html", "table6_modes.csv",
                  "squeal_overview.png", "table2_contact_creepage.csv", "kalker_steady.png",
-                 "fig3_contact_points.png", "rail_receptance.png"):
+                 "fig3_contact_points.png", "fig4_contact_patches.png", "rail_receptance.png"):
         assert name in report, name

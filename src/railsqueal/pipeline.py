@@ -61,7 +61,8 @@ STAGE_SOURCES: dict[str, tuple[str, ...]] = {
                  "track/section.py", "fem/waveguide.py", "wheelset/rotation.py",
                  "curving/vehicle.py"),
     "tables": (*_COMMON_SOURCES, "analysis/*.py", "_tables.py", "data/paper_*", "_plot.py",
-               "curving/figures.py", "geometry/profiles.py", "data/s1002_*", "data/uic60_*"),
+               "curving/figures.py", "geometry/profiles.py", "data/s1002_*", "data/uic60_*",
+               "contact/hertz.py", "contact/elliptic.py"),
     # post-processing of the simulations (issue 12)
     "spectrum": (*_COMMON_SOURCES, *_SPECTRUM_SOURCES),
     "simulation-figures": (*_COMMON_SOURCES, *_SPECTRUM_SOURCES, "_plot.py",
@@ -361,7 +362,8 @@ def run_simulate(
 def run_tables(cfg: Mapping, curving_dir: str | Path, output_dir: str | Path,
                figures_dir: str | Path | None = None) -> list[Path]:
     """Stage ``railsqueal tables``: the paper's Tables 2–4, ours beside the paper's, and (into
-    ``figures_dir``) the curving states' contact points like the paper's Fig. 3.
+    ``figures_dir``) the curving states' contact points like the paper's Fig. 3 and, when
+    Simulation I is computed, its contact locations with their normal pressure like Fig. 4.
 
     Every curving state must have been made with this configuration (config digest, as every
     stage checks its inputs); the tables record their provenance: the stage's config digest,
@@ -389,9 +391,11 @@ def run_tables(cfg: Mapping, curving_dir: str | Path, output_dir: str | Path,
     written = tables.write_tables(frames, Path(output_dir), provenance=provenance,
                                   row_inputs=inputs)
     if figures_dir is not None:
+        from railsqueal.analysis import contact_patches
         from railsqueal.curving import figures
 
         written += figures.make_figures(states, Path(figures_dir))
+        written += contact_patches.make_figure(states, cfg, Path(figures_dir))
     return written
 
 
