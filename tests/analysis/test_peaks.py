@@ -121,3 +121,17 @@ def test_peakset_round_trip_through_datasets():
     specback = sp.Spectrum.from_datasets(spec.to_datasets("p", "kN", "x"), "p")
     np.testing.assert_array_equal(specback.amplitude, spec.amplitude)
     assert specback.window == "hann" and specback.n_samples == spec.n_samples
+
+
+def test_round_off_of_a_run_at_its_equilibrium_is_no_peak():
+    """A simulation that stays at its equilibrium: a constant −15.4 kN lateral force with
+    round-off structure (a 2e-12 N tone, as the paper-scale runs from the exact equilibrium
+    give). The relative tests alone report that tone (min_amplitude_kn = 0); the default
+    absolute floor of 1 N does not, and keeps a 2 N tone."""
+    t, tiny = _signal([(252.0, 2e-12, 0.0), (1250.0, 1e-12, 0.3)], 2**16)
+    spec = sp.amplitude_spectrum(-15405.2 + tiny, FS, scale=1e-3)
+    assert len(pk.find_tonal_peaks(spec, min_amplitude_kn=0.0)) >= 1
+    assert len(pk.find_tonal_peaks(spec)) == 0
+    _, tone = _signal([(997.0, 2.0, 0.0)], 2**16)
+    found = pk.find_tonal_peaks(sp.amplitude_spectrum(-15405.2 + tone + tiny, FS, scale=1e-3))
+    assert len(found) == 1 and found.amplitude[0] == pytest.approx(2e-3, rel=0.01)

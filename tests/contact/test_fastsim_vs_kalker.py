@@ -30,7 +30,8 @@ def _exact(xi1):
     return sol.F1 / (MU * F3)
 
 
-@pytest.mark.parametrize("fraction", [0.5, 1.0])
+# 0.5 (partial slip: the exact solver's slowest case, ~35 s) runs under make validate
+@pytest.mark.parametrize("fraction", [pytest.param(0.5, marks=pytest.mark.validate), 1.0])
 def test_fastsim_longitudinal_creep_curve_close_to_exact(fraction):
     c11 = creep_coefficients(A / B, NU)[0]
     xi1 = fraction * MU * F3 / (G * A * B * c11)

@@ -59,6 +59,7 @@ def _creep_coefficients(aob, nu, n):
             -s3.F2 / (G * (a * b) ** 1.5 * xi / c))
 
 
+@pytest.mark.validate  # a grid-refinement series of steady solves, ~20 s
 def test_creep_coefficients_circle_converge_to_kalker():
     # Piecewise-constant tractions converge like O(h) (Kalker 1990 §5.4): 10 → 20 elements
     # per axis must halve the error roughly, and at 20 elements all three coefficients are

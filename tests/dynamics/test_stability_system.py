@@ -138,18 +138,15 @@ def test_stage_artifact_and_table(pipeline_workdir):
     assert float(table.loc[table.simulation == "I", "paper Table 5 main (Hz)"].iloc[0]) == 1600.0
 
 
-@pytest.fixture(scope="module")
-def started_run(system_I):
-    """Simulation I prepared for the time loop with tight tangential solves, its analysis about
-    the same start state, and an unperturbed reference run."""
+def _started(system, full, opts, axle, duration):
+    """The system prepared for the time loop with tight tangential solves, its analysis about
+    the same start state, and an unperturbed reference run of ``duration``."""
     from railsqueal.dynamics import simulate as dsim
     from railsqueal.stability.coupled import analyse, structure_model
 
-    system, full, opts, axle = system_I
     dt = float(full["discretisation"]["time_step_s"])
     options = dict(opts, contact_model="kalker", tangential_tolerance=1e-7,
                    start_impulse_n_s=0.0, progress_interval_s=1.0)
-    duration = 0.012
     model = structure_model(system)
     ref = dsim.prepare(system, dt=dt, duration=duration, options=options, axle_load=axle)
     res = analyse(system, ref.states, dt, f_max_hz=F_MAX, model=model)
@@ -157,30 +154,18 @@ def started_run(system_I):
     return system, options, dt, duration, axle, model, res, ref
 
 
-@pytest.mark.validate  # an analysis and two 1200-step runs of the nonlinear loop: ~40 s
-def test_time_domain_run_follows_the_eigenvalue(started_run):
-    """Issue 13's cross-check: a time-domain run (Kalker's non-steady contact, the nonlinear
-    model, tangential tolerance 1e-7) started from the equilibrium plus a small multiple of a
-    closed-loop eigenvector
-    follows e^{st}: the matrix-pencil fit of the inner lateral force's departure from the
-    unperturbed run gives the eigenvalue's frequency within 1 % and its growth rate within
-    0.1|σ| + 2 1/s. The mode: the least-damped wheel-dominated flexible one below F_MAX among
-    those decaying by 20–400 1/s (measurable in 12 ms; the test configuration's Simulation I
-    has no unstable flexible eigenvalue, so 'where all eigenvalues are stable the response
-    decays at the eigenvalue's rate')."""
+def _departure_along(started, i):
+    """A time-domain run (Kalker's non-steady contact, the nonlinear model) started from the
+    equilibrium plus a small multiple of the closed-loop eigenvector of eigenvalue i: the inner
+    lateral force's departure from the unperturbed run, and the matrix-pencil fit of it."""
     from railsqueal.analysis.pencil import matrix_pencil
+    from railsqueal.contact.types import ADHESION, SLIP
     from railsqueal.dynamics import loop as L
     from railsqueal.dynamics import simulate as dsim
     from railsqueal.stability.coupled import eigen_state
 
-    system, options, dt, duration, axle, model, res, ref = started_run
-    lam = res.eigenvalues
-    cand = np.nonzero(~res.rigid & (lam.real < -20) & (lam.real > -400)
-                      & (res.frequency_hz > 150) & (res.frequency_hz < F_MAX)
-                      & (res.wheel_energy_fraction > 0.5))[0]
-    assert cand.size > 0
-    i = cand[np.argmax(lam[cand].real)]
-    s = lam[i]
+    system, options, dt, duration, axle, model, res, ref = started
+    s = res.eigenvalues[i]
     es = eigen_state(system, model, res.elements, s)
     run = dsim.prepare(system, dt=dt, duration=duration, options=options, axle_load=axle)
     # scale: the inner normal force moves by ~1e-4 of its static value (5 N: far above the
@@ -193,8 +178,6 @@ def test_time_domain_run_follows_the_eigenvalue(started_run):
     a["p"] += np.real(eps * es.p)
     a["vp"] += np.real(eps * s * es.p * np.exp(-0.5 * s * dt))
     a["vp_old"] += np.real(eps * s * es.p * np.exp(-1.5 * s * dt))
-    from railsqueal.contact.types import ADHESION, SLIP
-
     for st, dq in zip(run.states, es.traction, strict=True):
         mask = (st.status == ADHESION) | (st.status == SLIP)
         m = int(mask.sum())
@@ -202,11 +185,61 @@ def test_time_domain_run_follows_the_eigenvalue(started_run):
         st.q2[mask] += np.real(eps * dq[m:])
     dsim.run(run, log=None)
     x = run.arrays["rec"][:, 0, L.R_F2] - ref.arrays["rec"][:, 0, L.R_F2]
-    fit, amp = matrix_pencil(x, dt, order=8)
+    fit, _ = matrix_pencil(x, dt, order=8)
+    return s, fit
+
+
+def _assert_follows(s, fit):
+    """Issue 13's criterion: frequency within 1 %, growth rate within 0.1|σ| + 2 1/s."""
     j = np.argmin(np.abs(fit - s))
     f_td, f_pred = fit[j].imag / (2 * math.pi), s.imag / (2 * math.pi)
     assert abs(abs(f_td) - f_pred) <= 0.01 * f_pred, (fit, s)
     assert abs(fit[j].real - s.real) <= 0.1 * abs(s.real) + 2.0, (fit, s)
+
+
+@pytest.fixture(scope="module")
+def started_run(system_I):
+    """Simulation I, 12 ms (see :func:`_started`)."""
+    system, full, opts, axle = system_I
+    return _started(system, full, opts, axle, 0.012)
+
+
+@pytest.mark.validate  # an analysis and two 1200-step runs of the nonlinear loop: ~40 s
+def test_time_domain_run_follows_the_eigenvalue(started_run):
+    """Issue 13's cross-check for a decaying mode: a time-domain run started from the
+    equilibrium plus a small multiple of a closed-loop eigenvector follows e^{st} (matrix-pencil
+    fit of the inner lateral force's departure from the unperturbed run). The mode: the
+    least-damped wheel-dominated flexible one below F_MAX among those decaying by 20–400 1/s
+    (measurable in 12 ms: 'where all eigenvalues are stable the response decays at the
+    eigenvalue's rate')."""
+    lam, res = started_run[6].eigenvalues, started_run[6]
+    cand = np.nonzero(~res.rigid & (lam.real < -20) & (lam.real > -400)
+                      & (res.frequency_hz > 150) & (res.frequency_hz < F_MAX)
+                      & (res.wheel_energy_fraction > 0.5))[0]
+    assert cand.size > 0
+    _assert_follows(*_departure_along(started_run, cand[np.argmax(lam[cand].real)]))
+
+
+@pytest.mark.validate  # an analysis and two 4000-step runs of the nonlinear loop: ~1-2 min
+def test_time_domain_run_grows_at_the_unstable_eigenvalue(pipeline_workdir, system_builder):
+    """Issue 13's cross-check proper: Simulation III-norot of the test configuration (R = 120 m,
+    μ = 0.4, the wheelset not rotating) has an unstable wheel-dominated eigenvalue near 1 kHz
+    (σ ≈ +11 1/s, from the search and confirmed by the argument-principle count); a run
+    started on its eigenvector grows at that rate and frequency over 40 ms (the departure
+    grows by e^{0.45}, far inside the linear range)."""
+    system, full, opts, axle = system_builder(pipeline_workdir, "III-norot")
+    started = _started(system, full, opts, axle, 0.040)
+    res = started[6]
+    lam = res.eigenvalues
+    cand = np.nonzero(~res.rigid & (lam.real > 0) & (res.frequency_hz > 150)
+                      & (res.wheel_energy_fraction > 0.5))[0]
+    assert cand.size > 0
+    assert res.info["completeness"]["count"] == int(np.count_nonzero(
+        (lam.real > res.info["completeness"]["box"][0]) & (lam.imag > res.info["completeness"]
+                                                           ["box"][2])))
+    i = cand[np.argmax(lam[cand].real)]
+    assert lam[i].real > 2.0
+    _assert_follows(*_departure_along(started, i))
 
 
 def test_added_wheel_axial_damping_acts_on_the_axial_modes_only(pipeline_workdir, system_I,

@@ -37,6 +37,7 @@ def test_revolved_mesh_volume():
     assert vol.sum() == pytest.approx(L * R**2 * nt / 2 * np.sin(2 * np.pi / nt), rel=1e-12)
 
 
+@pytest.mark.validate  # a 3D solid eigenproblem, ~11 s
 def test_harmonic_vs_3d_solid_cylinder():
     R, L = 0.1, 0.15
     m = mesh_planar_regions([[Curve(np.array([[0, 0], [R, 0], [R, L], [0, L], [0, 0]]))]], 0.03)

@@ -105,6 +105,7 @@ def test_pole_receptance_equals_the_block_solve(short_rail, rail_mesh):
     assert np.abs(H1 - H0).max() < 1e-9 * np.abs(H0).max()
 
 
+@pytest.mark.validate  # a dense frequency sweep of the receptance, ~13 s
 def test_receptance_grid_resolves_every_peak(short_rail, rail_mesh):
     """Issue 14, item 11: every peak of |H| (vertical and lateral, found on a 100 000-point
     grid) is on the stage's grid (20 log-spaced points + each resonance and its half-power

@@ -13,7 +13,11 @@ inside [``min_frequency_hz``, ``max_frequency_hz``] that
    A_j·W(|f − f_j|/Δf) over them, W the window's amplitude response, envelope over ±½ bin):
    without noise the side lobes of a strong tone are local maxima far above a numerical floor;
 3. is within ``min_level_below_main_db`` of the main (largest) peak; at most ``max_peaks``
-   (the strongest) are kept.
+   (the strongest) are kept;
+4. has an amplitude of at least ``min_amplitude_kn`` (in the spectrum's units: the stage's
+   force spectra are in kN): a run that sits at its equilibrium has a spectrum of round-off
+   (1e-15 kN) whose local structure passes the relative tests 1–3, and a tone of a
+   millinewton is not squeal either (the paper's peaks are 0.5–2.2 kN).
 
 Frequency and amplitude come from :func:`railsqueal.analysis.spectrum.tone_estimate`
 (scalloping undone); the bandwidth is the −3 dB width (:func:`scipy.signal.peak_widths`, linear
@@ -46,6 +50,7 @@ DEFAULTS = {
     "min_frequency_hz": 200.0,
     "max_frequency_hz": 10000.0,
     "harmonic_tolerance_bins": 1.0,
+    "min_amplitude_kn": 1.0e-3,
 }
 _OVERSAMPLE = 16
 
@@ -181,6 +186,10 @@ def find_tonal_peaks(spec: Spectrum, column: int | None = None, **options) -> Pe
     if cand.size == 0:
         return _empty(floor, df)
     est = np.array([tone_estimate(spec, int(k), column) for k in cand])
+    loud = est[:, 1] >= float(o["min_amplitude_kn"])
+    if not loud.any():
+        return _empty(floor, df)
+    cand, est = cand[loud], est[loud]
     order = np.argsort(-est[:, 1], kind="stable")
     margin = 10.0 ** (o["leakage_margin_db"] / 20.0)
     kept: list[int] = []
