@@ -326,6 +326,12 @@ def analyse(system, states, dt: float, *, f_max_hz: float, rail_screen: float = 
         nrm = np.abs(power[i]).sum()
         if nrm > 0:
             power[i] /= nrm
+    # an eigenvalue the completion added (no start pole) whose energy sits in a rigid-body mode
+    # of the wheelset, the rails hardly moving, is the free wheelset's lateral/yaw motion just
+    # outside the cluster radius: listed with the rigid-body ones
+    for i in np.nonzero((start_pole < 0) & (wheel_mode >= 0))[0]:
+        if system.rigid[wheel_mode[i]] and wfrac[i] > 0.9:
+            rigid[i] = True
     return Stability(eigenvalues=lam, rigid=rigid, start_pole=start_pole,
                      wheel_mode=wheel_mode, wheel_share=wheel_share, rail_mode=rail_mode,
                      rail_side=rail_side, wheel_energy_fraction=wfrac, contact_power=power,
