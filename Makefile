@@ -13,7 +13,7 @@ export PATH := $(abspath $(BIN)):$(PATH)
 .PHONY: help install run dry-run test validate test-slurm lint bench clean-results
 
 help:
-	@echo "make run         build the venv if needed, then snakemake --cores $(CORES) (config/config.yaml) and the report"
+	@echo "make run         build the venv if needed, then snakemake --cores $(CORES) (config/config.yaml + the default squeal map) and the report"
 	@echo "make test        build the venv if needed, then the test suite (fast checks)"
 	@echo "make validate    slow physics validation tests"
 	@echo "make test-slurm  the workflow through a real single-node SLURM"
@@ -28,13 +28,16 @@ $(STAMP): requirements.lock pyproject.toml
 
 install: $(STAMP)
 
+# the paper's configuration plus the default squeal map (config/squeal_map.yaml)
+RUN_CONFIG := --configfile config/config.yaml config/squeal_map.yaml
+
 run: $(STAMP)
-	$(BIN)/snakemake --cores $(CORES)
-	$(BIN)/snakemake --report results/report.html
+	$(BIN)/snakemake --cores $(CORES) $(RUN_CONFIG)
+	$(BIN)/snakemake --report results/report.html $(RUN_CONFIG)
 	@echo "railsqueal: results in results/, the report with every table and figure: results/report.html"
 
 dry-run: $(STAMP)
-	$(BIN)/snakemake --cores $(CORES) --dry-run
+	$(BIN)/snakemake --cores $(CORES) $(RUN_CONFIG) --dry-run
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -m "not validate and not slurm" -q

@@ -138,9 +138,3 @@ stability:                     # linear stability analysis of every simulation (
   tangential_tolerance: 1.0e-10
   rail_screen: 1.0
   least_damped: 10
-
-squeal_map:                    # the default map of make run (issue 13): 2 x 3 x 2 = 12 points around
-  base: III                    # Simulation III, each one curving and one stability job (no time
-  radius_m: [120.0, 300.0]     # domain): results/maps/squeal_map.{csv,png,pdf}. A larger map for a
-  friction: [0.2, 0.4, 0.6]    # cluster: config/squeal_map.yaml
-  added_wheel_axial_damping: [0.0, 0.001]
