@@ -73,7 +73,8 @@ def datasets(res: Stability, labels: list[str]) -> dict:
         "contact_power": (res.contact_power, "1",
                           "tangential power into the mode per contact [inner, outer], "
                           "normalised by the sum of magnitudes (> 0 drives it)"),
-        "start_pole": (res.start_pole, "1", "open-loop pole the zero was found from"),
+        "start_pole": (res.start_pole, "1", "open-loop pole the zero was found from (index "
+                       "into open_loop; −1: added by the argument-principle completion)"),
         "open_loop_real": (res.open_loop.real, "1/s", "open-loop poles of the structure"),
         "open_loop_imag": (res.open_loop.imag, "rad/s", "Im of the open-loop poles"),
         "contact/n_elements": (np.array([e.n_elements for e in el]), "1",
