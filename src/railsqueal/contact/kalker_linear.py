@@ -67,8 +67,9 @@ class DiscreteContact:
 
     @cached_property
     def _schur(self):
+        """(T, S Z, Zᴴ N) of the complex Schur form M = Z T Zᴴ."""
         T, Z = sl.schur(self.M, output="complex", check_finite=False)
-        return T, Z, self.S @ Z, Z.conj().T @ self.N
+        return T, self.S @ Z, Z.conj().T @ self.N
 
     @property
     def T(self) -> np.ndarray:
@@ -76,18 +77,14 @@ class DiscreteContact:
         return self._schur[0]
 
     @property
-    def Z(self) -> np.ndarray:
-        return self._schur[1]
-
-    @property
     def SZ(self) -> np.ndarray:
         """S Z."""
-        return self._schur[2]
+        return self._schur[1]
 
     @property
     def NZ(self) -> np.ndarray:
         """Zᴴ N."""
-        return self._schur[3]
+        return self._schur[2]
 
     def transfer(self, z: complex) -> np.ndarray:
         """H_t(z) (2 × 3)."""

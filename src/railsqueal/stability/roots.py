@@ -36,6 +36,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sl
 
+from railsqueal.stability import _kernels
+
 __all__ = ["ModalModel", "coupled_eigenvalues", "RootResult", "count_eigenvalues", "ZeroCount",
            "complete_in_box"]
 
@@ -94,8 +96,6 @@ class ModalModel:
         block, tr (sI − T_b)⁻¹). Simple poles and 2 × 2 blocks in one compiled pass each
         (:mod:`railsqueal.stability._kernels`); larger blocks (the rigid-body cluster) solved
         as a batch per size."""
-        from railsqueal.stability import _kernels
-
         s = complex(s)
         g = np.zeros((self.m_out, self.m_in), complex)
         dg = np.zeros_like(g)
@@ -283,6 +283,21 @@ def _cluster_subspace(A: np.ndarray, k: int, radius: float, iters: int = 60):
     return Q, Y, T1
 
 
+def _return_difference(model: ModalModel, H, dH, s: complex):
+    """T = I − H(s) G(s), d log det T/ds = tr(T⁻¹ T′) and Σ_k 1/(s − λ_k) over every pole, at
+    s. ``dH``: derivative of H (None: a central difference of H, which is smooth)."""
+    Hs = H(s)
+    g, dg, pole_trace = model.G_dG_trace(s)
+    if dH is not None:
+        dHs = dH(s)
+    else:
+        h = 1e-6 * max(abs(s), 1.0)
+        dHs = (H(s + h) - H(s - h)) / (2.0 * h)
+    T = np.eye(model.m_in) - Hs @ g
+    rate = np.trace(np.linalg.solve(T, -(dHs @ g + Hs @ dg)))
+    return T, complex(rate), pole_trace
+
+
 @dataclass
 class RootResult:
     eigenvalues: np.ndarray  #: (k,) closed-loop eigenvalues, Im ≥ 0
@@ -343,21 +358,12 @@ def coupled_eigenvalues(model: ModalModel, H, starts=None, *, dH=None, tol: floa
         sp_ = poles[twin]
         multiplied = np.concatenate([sp_, sp_[sp_.imag > 0.0].conj()])
 
-    def dHs(s):
-        if dH is not None:
-            return dH(s)
-        h = 1e-6 * max(abs(s), 1.0)
-        return (H(s + h) - H(s - h)) / (2.0 * h)
-
     def logder(s, found):
         nev[0] += 1
-        Hs = H(s)
-        Gs, dGs, pole_trace = model.G_dG_trace(s)
-        T = eye - Hs @ Gs
-        Tp = -(dHs(s) @ Gs + Hs @ dGs)
+        _, rate, pole_trace = _return_difference(model, H, dH, s)
         if multiplied is not None:
             pole_trace = np.sum(1.0 / (s - multiplied))
-        val = np.trace(np.linalg.solve(T, Tp)) + pole_trace
+        val = rate + pole_trace
         if found:
             r = np.asarray(found)
             val -= np.sum(1.0 / (s - r))
@@ -504,14 +510,7 @@ def count_eigenvalues(model: ModalModel, H, corners, *, dH=None, max_phase: floa
     s_lo, s_hi, w_lo, w_hi = (float(c) for c in corners)
     if not (s_hi > s_lo and w_hi > w_lo):
         raise ValueError(f"corners: value {corners!r}; expected σ_lo < σ_hi and ω_lo < ω_hi")
-    eye = np.eye(model.m_in)
     nev = [0]
-
-    def dHs(s):
-        if dH is not None:
-            return dH(s)
-        h = 1e-6 * max(abs(s), 1.0)
-        return (H(s + h) - H(s - h)) / (2.0 * h)
 
     def log_det(s):
         """(log d, d'/d) at s."""
@@ -519,14 +518,11 @@ def count_eigenvalues(model: ModalModel, H, corners, *, dH=None, max_phase: floa
         if nev[0] > max_evaluations:
             raise RuntimeError(f"count_eigenvalues: more than {max_evaluations} evaluations on "
                                f"the boundary of {corners!r} (a zero or pole on it?)")
-        Hs = H(s)
-        g, dg, _ = model.G_dG_trace(s)
-        T = eye - Hs @ g
+        T, rate, _ = _return_difference(model, H, dH, s)
         sign, logabs = np.linalg.slogdet(T)
         if sign == 0 or not np.isfinite(logabs):
             raise ZeroDivisionError(f"det(I − HG) = 0 at s = {s:.6g} on the boundary")
-        rate = np.trace(np.linalg.solve(T, -(dHs(s) @ g + Hs @ dg)))
-        return complex(logabs, np.angle(sign)), complex(rate)
+        return complex(logabs, np.angle(sign)), rate
 
     path = [complex(s_lo, w_lo), complex(s_hi, w_lo), complex(s_hi, w_hi), complex(s_lo, w_hi)]
     total = 0.0
