@@ -140,3 +140,63 @@ def test_stage_compute_with_test_config(test_config, coarse_table):
         compute({**cfg, "curving": {"final_law": "kalker"}}, "III", table=coarse_table)
     with pytest.raises(ValueError, match="not in the config"):
         compute(cfg, "VIII", table=coarse_table)
+
+
+class _KinkedTable:
+    """A stand-in for a contact table (``points``, 1 mm lateral cells) under a residual that is
+    u − u* (u* = 1 for the normal forces, else 0) except for wheelset 1's lateral shift x (mm),
+    where it is piecewise linear with kinks at x = 1 and 3: f = 1 − 0.9x, 0.1 + 5(x − 1),
+    10.1 − 10(x − 3). |f| has a local minimum 0.1 on the kink at x = 1, where Newton's steps from
+    the two sides point at each other; the only root is x = 3 + 10.1/10 = 4.01."""
+
+    y = np.arange(-7.0, 7.5, 1.0) * 1e-3
+    points = None
+    root = 4.01
+
+    def __init__(self, tabulated=True):
+        from types import SimpleNamespace
+
+        from railsqueal.curving import solver
+
+        self.geo = self if tabulated else SimpleNamespace(y=self.y)  # analytic: no points
+        self.index = solver._Y_INDEX[1]
+        self.target = np.zeros(solver.N_UNKNOWNS)
+        self.target[solver._N_INDEX] = 1.0
+
+    def _f(self, x):
+        if x < 1.0:
+            return 1.0 - 0.9 * x, -0.9
+        if x < 3.0:
+            return 0.1 + 5.0 * (x - 1.0), 5.0
+        return 10.1 - 10.0 * (x - 3.0), -10.0
+
+    def residual(self, u):
+        r = np.array(u, dtype=float) - self.target
+        r[self.index] = self._f(u[self.index])[0]
+        return r
+
+    def jacobian(self, u):
+        J = np.eye(len(u))
+        J[self.index, self.index] = self._f(u[self.index])[1]
+        return J
+
+
+def test_stalled_solve_is_restarted_a_few_table_cells_away():
+    """MINPACK's dogleg stalls on the kink (the failure of the R = 250 m, mu = 0.35–0.5 map
+    points); restarted with the stalled wheelset moved 3 cells it finds the closed-form root."""
+    from railsqueal.curving import solver
+
+    model = _KinkedTable()
+    u0 = np.zeros(solver.N_UNKNOWNS)
+    ok, u, rmax, _, _ = solver._solve_once(model, u0, 1e-10)
+    assert not ok and rmax > 0.05  # stalled at the kink's local minimum
+    ok, u, rmax, _, _, restart = solver._first_solution(solver._solutions(
+        lambda v: solver._solve_once(model, v, 1e-10), model, u0, (3, -3, 6)))
+    assert ok and restart == (1, 3)
+    assert u[model.index] == pytest.approx(model.root, abs=1e-9)
+    # an analytic geometry (no table cells) is not restarted: the plain failure comes back
+    model = _KinkedTable(tabulated=False)
+    assert solver._table_cell(model.geo) is None
+    ok, *_ = solver._first_solution(solver._solutions(
+        lambda v: solver._solve_once(model, v, 1e-10), model, u0, (3,)))
+    assert not ok

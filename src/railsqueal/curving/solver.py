@@ -53,6 +53,7 @@ N_WS = 6
 N_UNKNOWNS = 4 * N_WS + 2 * 3 + 2
 _SCALE_LEN = 1e-3  # unknowns in mm, mrad, 1e-3
 _N_INDEX = [4, 5, 10, 11, 16, 17, 22, 23]  # normal forces in the unknown vector
+_Y_INDEX = [1, 7, 13, 19]  # wheelset lateral shifts in the unknown vector
 
 
 class CurvingError(RuntimeError):
@@ -108,6 +109,9 @@ class CurvingOptions:
     predictor_law: object = "fastsim"
     expensive_laws: tuple = ("kalker",)
     max_broyden: int = 40
+    #: restarts of a stalled predictor or final solve on a contact table: one wheelset's
+    #: lateral shift moved by these numbers of table cells (docs/theory/curving.md §6.1)
+    restart_shifts_cells: tuple = (3, -3, 6, -6, 12, -12)
 
 
 @dataclass
@@ -318,6 +322,61 @@ def _solve_once(model, u0, tol):
     return ok, sol.x, rmax, sol.nfev, sol.message
 
 
+def _table_cell(geometry) -> float | None:
+    """Lateral-shift step of a tabulated geometry in unknown units (mm); None if analytic."""
+    y = getattr(geometry, "y", None)
+    if not hasattr(geometry, "points") or y is None or np.size(y) < 2:
+        return None
+    return float(np.min(np.diff(y))) / _SCALE_LEN
+
+
+def _solutions(solve, model, u0, restarts):
+    """Solutions of ``model`` by ``solve(u)`` from ``u0`` and, when that stalls, from the
+    stalled state with one wheelset's lateral shift moved by each of ``restarts`` table cells
+    (the wheelsets in the order of their largest equation residual there).
+
+    The contact table is interpolated linearly and the creep laws saturate, so the residual is
+    only piecewise smooth; where the slopes on the two sides of a table node differ strongly (a
+    contact moving to the flange root) MINPACK's dogleg can stall at a local minimum of |r|
+    while a root lies a few cells away (docs/theory/curving.md §6.1).
+    ``solve`` returns ``(ok, u, rmax, nfev, message)`` (:func:`_solve_once`, :func:`_broyden`).
+    Yields ``(ok, u, rmax, nfev, message, restart)``: first the plain try, then every converged
+    restart, ``restart`` = (wheelset, cells) or None for the plain try."""
+    first = solve(u0)
+    yield (*first, None)
+    cell = _table_cell(model.geo)
+    stalled = first[1]
+    r = model.residual(stalled)
+    if first[0] or cell is None or not np.all(np.isfinite(r)):
+        return
+    order = np.argsort(-np.max(np.abs(r[: 4 * N_WS].reshape(4, N_WS)), axis=1), kind="stable")
+    for cells in restarts:
+        for k in order:
+            u = np.array(stalled, dtype=float)
+            u[_Y_INDEX[k]] += cells * cell
+            try:
+                ok, un, rmax, nfev, msg = solve(u)
+            except ValueError:  # the iteration left the table
+                continue
+            if ok:
+                yield ok, un, rmax, nfev, msg, (int(k), int(cells))
+
+
+def _first_solution(solutions):
+    """The first converged entry of :func:`_solutions`, else its first (failed) entry."""
+    first = None
+    for entry in solutions:
+        if entry[0]:
+            return entry
+        first = first or entry
+    return first
+
+
+def _restart_note(restart) -> str:
+    return "" if restart is None else (f", restarted with wheelset {restart[0]} moved "
+                                       f"{restart[1]:+d} table cells")
+
+
 def _broyden(model, u, J, tol, maxit):
     """Good-Broyden iterations from the predictor's Jacobian J (rank-one updates)."""
     u = np.array(u, dtype=float)
@@ -358,12 +417,12 @@ def solve_curving(vehicle: Vehicle, geometry, op: Operating, material: Material 
     def name(law):
         return law if isinstance(law, str) else getattr(law, "__name__", repr(law))
 
-    def report(what, k, nfev, rmax, ok=True, why=""):
+    def report(what, k, nfev, rmax, ok=True, why="", then="step halved"):
         if progress is not None:
             radius = f"{1.0 / k:.1f} m" if k > 0 else "inf"
             why = " ".join(str(why).split())
             why = why if len(why) <= 100 else why[:99] + "…"
-            state = "" if ok else f"; failed ({why}), step halved"
+            state = "" if ok else f"; failed ({why}), {then}"
             progress.update(1, f"{what} R = {radius}: {nfev} evaluations, max residual "
                                f"{rmax:.2e}{state}")
 
@@ -398,20 +457,33 @@ def solve_curving(vehicle: Vehicle, geometry, op: Operating, material: Material 
         step *= 0.5
     m = _Model(vehicle, geometry, op, material, opt.final_law, k_target, opt.gyroscopic)
     expensive = isinstance(opt.final_law, str) and opt.final_law in opt.expensive_laws
+    restart = None
+    tried = (f" (also restarted with each wheelset's lateral shift moved by "
+             f"{list(opt.restart_shifts_cells)} contact-table cells)")
     try:
         if expensive:
+            # the predictor's first root (plain, else restarted), Broyden on the final law
+            # from it; if that stalls too, the final law's own hybrid solve from the
+            # continuation state, restarted the same way (costly: only on failure)
             mp = _Model(vehicle, geometry, op, material, opt.predictor_law, k_target,
                         opt.gyroscopic)
-            okp, u, rp, nfp, msg = _solve_once(mp, u, opt.tolerance)
+            okp, up, rp, nfp, msgp, restart = _first_solution(_solutions(
+                lambda v: _solve_once(mp, v, opt.tolerance), mp, u, opt.restart_shifts_cells))
             if not okp:
                 raise CurvingError(f"predictor law {opt.predictor_law!r} at R = {op.radius} m: "
-                                   f"max residual {rp:.3e}; {msg}")
-            path.append((k_target, "predictor", nfp))
-            report(f"predictor ({name(opt.predictor_law)})", k_target, nfp, rp)
-            ok, un, rmax, nfev, msg = _broyden(m, u, mp.jacobian(u), opt.tolerance,
+                                   f"max residual {rp:.3e}; {msgp}{tried}")
+            path.append((k_target, "predictor" + _restart_note(restart), nfp))
+            report(f"predictor ({name(opt.predictor_law)}){_restart_note(restart)}",
+                   k_target, nfp, rp)
+            ok, un, rmax, nfev, msg = _broyden(m, up, mp.jacobian(up), opt.tolerance,
                                                opt.max_broyden)
-        else:
-            ok, un, rmax, nfev, msg = _solve_once(m, u, opt.tolerance)
+            restart = None
+        if not (expensive and ok):
+            if expensive:
+                report(f"final ({name(opt.final_law)}) by Broyden", k_target, nfev, rmax,
+                       False, msg, then="the final law's own solve follows")
+            ok, un, rmax, nfev, msg, restart = _first_solution(_solutions(
+                lambda v: _solve_once(m, v, opt.tolerance), m, u, opt.restart_shifts_cells))
     except ValueError as e:
         ok, un, rmax, nfev, msg = False, u, np.inf, 0, str(e)
     if not ok:
@@ -419,8 +491,8 @@ def solve_curving(vehicle: Vehicle, geometry, op: Operating, material: Material 
             f"final law {opt.final_law!r} at R = {op.radius} m, mu = {op.friction}: no "
             f"equilibrium from the continuation state (max residual {rmax:.3e} of the axle "
             f"load; {msg}); last state {_where(un)}")
-    path.append((k_target, "final", nfev))
-    report(f"final ({name(opt.final_law)})", k_target, nfev, rmax)
+    path.append((k_target, "final" + _restart_note(restart), nfev))
+    report(f"final ({name(opt.final_law)}){_restart_note(restart)}", k_target, nfev, rmax)
     return CurvingSolution(u=un, curvature=k_target, theta=m.th, law=opt.final_law,
                            residual_max=rmax, vehicle=vehicle, operating=op, path=path)
 
