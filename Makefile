@@ -28,8 +28,9 @@ $(STAMP): requirements.lock pyproject.toml
 
 install: $(STAMP)
 
-# the paper's configuration plus the default squeal map (config/squeal_map.yaml)
-RUN_CONFIG := --configfile config/config.yaml config/squeal_map.yaml
+# the paper's configuration (config/config.yaml, the Snakefile's configfile), with its default
+# squeal map; a RUN_CONFIG of yours adds overlays: make run RUN_CONFIG="--configfile my.yaml"
+RUN_CONFIG ?=
 
 run: $(STAMP)
 	$(BIN)/snakemake --cores $(CORES) $(RUN_CONFIG)

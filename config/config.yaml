@@ -138,3 +138,15 @@ stability:                     # linear stability analysis of every simulation (
   tangential_tolerance: 1.0e-10
   rail_screen: 1.0
   least_damped: 10
+
+# The default squeal map (issue 13; README "Stability analysis and squeal maps"): 2 x 3 x 2 = 12
+# points around Simulation III (R = 120 m, 40 km/h), curve radius x friction, with and without
+# a damping treatment of the wheel's axial modes; each point one curving and one stability job
+# (no time domain) -> results/maps/squeal_map.{csv,png,pdf}; about 7 min on 2 cores.
+# An overlay that drops III from `simulations` sets `squeal_map: null` (or its own base); an
+# overlay's own squeal_map is merged key by key over this one (Snakemake merges mappings).
+squeal_map:
+  base: III
+  radius_m: [120.0, 300.0]
+  friction: [0.2, 0.4, 0.6]
+  added_wheel_axial_damping: [0.0, 0.001]

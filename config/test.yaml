@@ -130,3 +130,5 @@ stability:                     # the eigenvalues up to 1.5 kHz only (fast); conf
   tangential_tolerance: 1.0e-10
   rail_screen: 1.0
   least_damped: 10
+
+squeal_map: null               # config.yaml's default map is not part of the tests (they add their own)

@@ -39,14 +39,14 @@ def test_paper_config_matches_table1():
         assert sim["friction"] == row.friction
         assert sim["rotating_wheelset"] is True
     by_id = {s["id"]: s for s in cfg["simulations"]}
-    variants = cfg["simulations"][n:]
+    variants = [s for s in cfg["simulations"][n:] if not s.get("map_point")]
     assert [s["id"] for s in variants] == ["II-norot", "III-norot", "IV-norot"]
     for sim in variants:
         base = by_id[sim["id"].split("-")[0]]
         assert sim["rotating_wheelset"] is False
         assert {k: sim[k] for k in ("radius_m", "speed_kmh", "friction")} == \
             {k: base[k] for k in ("radius_m", "speed_kmh", "friction")}
-    assert cfg["run"] == [s["id"] for s in cfg["simulations"]]
+    assert cfg["run"] == [s["id"] for s in cfg["simulations"] if not s.get("map_point")]
 
 
 def test_paper_discretisation_section_5_1():
@@ -309,6 +309,7 @@ def test_overlay_files_merge_as_snakemake_configfiles(tmp_path):
         "geometry:\n  gauge_m: 1.437\n"
         "simulations:\n  - {id: I, radius_m: 500.0, speed_kmh: 79.86, friction: 0.40}\n"
         "run: [I]\n"
+        "squeal_map: null\n"  # the default map's base III is gone
         "track: {receptance_n_points: 300}\n")
     second = tmp_path / "second.yaml"
     second.write_text("geometry: {lateral_shift_step_m: 2.0e-4}\ntrack: {}\n"

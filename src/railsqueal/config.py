@@ -443,7 +443,8 @@ def _expand_squeal_map(full: dict) -> list[str]:
     if base is None:
         ids = [s.get("id") for s in sims if isinstance(s, Mapping)]
         return [f"squeal_map.base: value {base_id!r}; expected one of the simulation ids "
-                f"{', '.join(map(str, ids))}"]
+                f"{', '.join(map(str, ids))} (or squeal_map: null for no map; config.yaml's "
+                "default map is based on III)"]
     try:
         speeds = m.get("speed_kmh") or [None]
         points = [(float(r), float(mu), v, float(z)) for r in m["radius_m"]

@@ -36,6 +36,23 @@ def test_map_with_an_unknown_base_is_refused():
     assert "squeal_map.base: value 'IX'" in str(exc.value)
 
 
+def test_default_map_is_config_yaml_s_and_not_the_tests():
+    """`snakemake --cores 2` builds config.yaml's 12-point map; the test configuration (merged
+    over config.yaml as Snakemake does) has none; an overlay that drops the base is told to set
+    squeal_map: null, and with it is valid."""
+    paper = rsconfig.load(REPO / "config/config.yaml")
+    ids = rsconfig.squeal_map_ids(paper)
+    assert len(ids) == 12 and {"III-r120mu0.2", "III-r300mu0.6z0.001"} <= set(ids)
+    assert rsconfig.squeal_map_ids(rsconfig.load(REPO / "config/config.yaml",
+                                                 REPO / "config/test.yaml")) == []
+    only_i = {"simulations": [rsconfig.simulation(paper, "I")], "run": ["I"]}
+    with pytest.raises(rsconfig.ConfigError) as exc:
+        rsconfig.load(REPO / "config/config.yaml", overrides=only_i)
+    assert "squeal_map: null" in str(exc.value)
+    cfg = rsconfig.load(REPO / "config/config.yaml", overrides={**only_i, "squeal_map": None})
+    assert rsconfig.squeal_map_ids(cfg) == []
+
+
 def test_map_workflow_builds_curving_and_stability_of_every_point(tmp_path):
     """`snakemake -n` with a map overlay: a curving and a stability job per point and the map
     rule; no simulate job for the points."""
