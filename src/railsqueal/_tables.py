@@ -156,6 +156,27 @@ def atomic_write_text(path: Path, text: str) -> Path:
     return path
 
 
+def with_provenance_columns(frame: pd.DataFrame, provenance: Mapping[str, str] | None,
+                            row_inputs: Mapping[str, str] | None = None,
+                            single: str | None = None) -> pd.DataFrame:
+    """``frame`` with the provenance columns of the CSV: ``input_content_digest`` per row from
+    ``row_inputs`` (simulation id -> content digest of the artifact the row was made from; a
+    table without a ``simulation`` column takes ``row_inputs[single]``), and the provenance's
+    ``config_digest`` and ``git_commit`` on every row (one rectangular table any reader loads).
+    """
+    table = frame.copy()
+    if row_inputs:
+        if "simulation" in table.columns:
+            table["input_content_digest"] = [row_inputs.get(str(s), "")
+                                             for s in table["simulation"]]
+        elif single is not None and single in row_inputs:
+            table["input_content_digest"] = row_inputs[single]
+    for key in ("config_digest", "git_commit"):
+        if key in (provenance or {}):
+            table[key] = provenance[key]
+    return table
+
+
 def write_table(frame: pd.DataFrame, spec: TableSpec, out_dir: str | Path, name: str,
                 formats: Sequence[str] = ("csv", "md"),
                 provenance: Mapping[str, str] | None = None) -> list[Path]:

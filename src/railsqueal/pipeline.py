@@ -377,16 +377,8 @@ def run_tables(cfg: Mapping, curving_dir: str | Path, output_dir: str | Path,
         art = _checked_input(path, "curving", cfg, sim_id)
         states[sim_id] = art.datasets
         inputs[sim_id] = str(art.attrs.get("content_digest"))
-    prov = io.provenance()
-    commit = prov["git_commit"] + (" (with uncommitted changes)" if prov["git_dirty"] else "")
-    provenance = {
-        "config_digest": rsconfig.digest(cfg, "tables"),
-        "input_digests": json.dumps({f"curving/{k}.h5": v for k, v in inputs.items()},
-                                    sort_keys=True),
-        "git_commit": commit,
-        "railsqueal_version": prov["railsqueal_version"],
-        "source_hash": source_hash("tables"),
-    }
+    provenance = _table_provenance(cfg, "tables",
+                                   {f"curving/{k}.h5": v for k, v in inputs.items()})
     frames = tables.curving_tables(states)
     written = tables.write_tables(frames, Path(output_dir), provenance=provenance,
                                   row_inputs=inputs)
@@ -404,6 +396,21 @@ def run_tables(cfg: Mapping, curving_dir: str | Path, output_dir: str | Path,
 SPECTRUM_SIMULATION_ATTRS = ("radius_m", "friction", "speed_m_s", "angular_velocity_rad_s",
                              "rotating_wheelset", "convective_creepage", "time_step_s",
                              "contact_model")
+
+
+def _table_provenance(cfg: Mapping, stage: str, inputs: Mapping[str, str]) -> dict[str, str]:
+    """What a table records of how it was made: the stage's config digest, the content digest
+    of every artifact it read (``inputs``: path relative to the results folder -> digest), the
+    commit, the version and the stage's source hash."""
+    prov = io.provenance()
+    commit = prov["git_commit"] + (" (with uncommitted changes)" if prov["git_dirty"] else "")
+    return {
+        "config_digest": rsconfig.digest(cfg, stage),
+        "input_digests": json.dumps(dict(inputs), sort_keys=True),
+        "git_commit": commit,
+        "railsqueal_version": prov["railsqueal_version"],
+        "source_hash": source_hash(stage),
+    }
 
 
 def _read_for_simulation(path: str | Path, stage: str, sim_id: str) -> io.Artifact:
@@ -486,14 +493,14 @@ def run_stability(cfg: Mapping, sim_id: str, output: str | Path, *, wheelset: st
     return path
 
 
-def _stability_datasets(stability_dir, sim_id: str) -> dict:
-    """Datasets of ``<stability_dir>/<sim_id>.h5``, refused if made for another simulation."""
+def _stability_artifact(stability_dir, sim_id: str) -> io.Artifact:
+    """``<stability_dir>/<sim_id>.h5``, refused if made for another simulation."""
     path = Path(stability_dir) / f"{sim_id}.h5"
     art = io.read_artifact(path, STAGE_SCHEMAS["stability"])
     if art.attrs.get("simulation") != sim_id:
         raise ValueError(f"{path}: stability artifact of simulation "
                          f"{art.attrs.get('simulation')!r}, expected {sim_id!r}")
-    return art.datasets
+    return art
 
 
 def run_stability_table(cfg: Mapping, stability_dir: str | Path, spectra_dir: str | Path | None,
@@ -501,20 +508,25 @@ def run_stability_table(cfg: Mapping, stability_dir: str | Path, spectra_dir: st
     """Stage ``railsqueal stability-table``: results/tables/stability.{csv,md}."""
     from railsqueal.stability import stage
 
-    results, peaks = {}, {}
+    results, peaks, rows, inputs = {}, {}, {}, {}
     for sim in cfg["run"]:
-        results[sim] = _stability_datasets(stability_dir, sim)
+        art = _stability_artifact(stability_dir, sim)
+        results[sim] = art.datasets
+        rows[sim] = inputs[f"stability/{sim}.h5"] = str(art.attrs.get("content_digest"))
         peaks[sim] = None
         if spectra_dir is not None and (Path(spectra_dir) / f"{sim}.h5").exists():
             from railsqueal.analysis.peaks import PeakSet
             from railsqueal.analysis.squeal_tables import PEAK_PREFIX
 
             sp = io.read_artifact(Path(spectra_dir) / f"{sim}.h5", STAGE_SCHEMAS["spectrum"])
+            inputs[f"spectra/{sim}.h5"] = str(sp.attrs.get("content_digest"))
             pk = PeakSet.from_datasets(sp.datasets, PEAK_PREFIX)
             peaks[sim] = float(pk.frequency_hz[pk.main]) if len(pk) else float("nan")
     opts = stage.options(cfg.get("stability"))
     frame = stage.stability_table(results, peaks, least_damped=min(int(opts["least_damped"]), 5))
-    return stage.write_table(frame, Path(output_dir))
+    return stage.write_table(frame, Path(output_dir),
+                             provenance=_table_provenance(cfg, "stability-table", inputs),
+                             row_inputs=rows)
 
 
 def run_squeal_map(cfg: Mapping, stability_dir: str | Path, output_dir: str | Path) -> list[Path]:
@@ -527,7 +539,7 @@ def run_squeal_map(cfg: Mapping, stability_dir: str | Path, output_dir: str | Pa
         raise rsconfig.ConfigError(["squeal_map: value null; expected a map (base, radius_m, "
                                     "friction) for `railsqueal squeal-map`"])
     entries = {s["id"]: s for s in cfg["simulations"]}
-    results = {sid: _stability_datasets(stability_dir, sid) for sid in ids}
+    results = {sid: _stability_artifact(stability_dir, sid).datasets for sid in ids}
     return stage.write_squeal_map(stage.squeal_map_frame(results, entries), Path(output_dir))
 
 
@@ -540,8 +552,13 @@ def run_squeal_tables(cfg: Mapping, spectra_dir: str | Path, modes: str | Path,
 
     spectra, attrs = _read_spectra(cfg, spectra_dir)
     ws = io.read_artifact(modes, STAGE_SCHEMAS["wheelset-modes"])
+    rows = {sim: str(a.get("content_digest")) for sim, a in attrs.items()}
+    inputs = {f"spectra/{sim}.h5": d for sim, d in rows.items()}
+    inputs["wheelset/modes.h5"] = str(ws.attrs.get("content_digest"))
     return stage.write_squeal_tables(spectra, attrs, ws.datasets, Path(output_dir),
-                                     cfg["analysis"])
+                                     cfg["analysis"],
+                                     provenance=_table_provenance(cfg, "squeal-tables", inputs),
+                                     row_inputs=rows)
 
 
 def run_simulation_figures(cfg: Mapping, sim_id: str, simulation_path: str | Path,

@@ -105,6 +105,12 @@ def test_squeal_tables_and_simulation_figures_commands(runs, tmp_path, capsys):
     assert row["ours: main frequency [kHz]"] == pytest.approx(1.6, abs=1e-3)
     assert row["paper: main frequency [kHz]"] == pytest.approx(1.6, abs=0.05)  # the paper's I
     assert row["main frequency: flag"] == "within"
+    # provenance (issue 14, item 5): each row names the spectrum it was made from, every row
+    # the stage's config digest; the Markdown lists the inputs
+    assert row["input_content_digest"] == io.content_digest(spectra / "I.h5")
+    assert set(t5["config_digest"]) == {rsconfig.digest(_config(), "squeal-tables")}
+    md = (tmp_path / "tables/table6_modes.md").read_text()
+    assert "Provenance:" in md and io.content_digest(runs["modes"]) in md
     assert "<table" in (tmp_path / "tables/table5_squeal_peaks.html").read_text()
     out = capsys.readouterr().out
     assert "railsqueal squeal-tables: wrote" in out

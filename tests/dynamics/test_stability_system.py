@@ -136,6 +136,10 @@ def test_stage_artifact_and_table(pipeline_workdir):
                         keep_default_na=False)
     assert list(table["simulation"]) == ["I", "III", "III-norot"]
     assert float(table.loc[table.simulation == "I", "paper Table 5 main (Hz)"].iloc[0]) == 1600.0
+    digests = [io.content_digest(pipeline_workdir / TEST_RESULTS / f"stability/{s}.h5")
+               for s in table["simulation"]]
+    assert list(table["input_content_digest"]) == digests  # provenance (issue 14, item 5)
+    assert "Provenance:" in (pipeline_workdir / TEST_RESULTS / "tables/stability.md").read_text()
 
 
 def _started(system, full, opts, axle, duration):

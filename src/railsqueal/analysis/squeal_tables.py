@@ -491,9 +491,12 @@ SPECS = {
 
 def write_tables(frames: Mapping[str, pd.DataFrame], out_dir: Path,
                  captions: Mapping[str, str] | None = None,
-                 formats=("csv", "md", "html")) -> list[Path]:
+                 formats=("csv", "md", "html"), provenance: Mapping[str, str] | None = None,
+                 row_inputs: Mapping[str, str] | None = None) -> list[Path]:
     """Each table as ``{name}.csv``, ``.md`` and ``.html`` (title, caption, tolerance and the
-    headers of :data:`SPECS`), written atomically."""
+    headers of :data:`SPECS`), written atomically; ``provenance`` and ``row_inputs`` (simulation
+    id -> content digest of its spectrum) as in :func:`railsqueal._tables.with_provenance_columns`
+    and under the caption."""
     from dataclasses import replace
 
     written = []
@@ -501,5 +504,6 @@ def write_tables(frames: Mapping[str, pd.DataFrame], out_dir: Path,
         spec = SPECS[name]
         if captions and name in captions:
             spec = replace(spec, caption=captions[name])
-        written += tf.write_table(frame, spec, out_dir, name, formats)
+        written += tf.write_table(tf.with_provenance_columns(frame, provenance, row_inputs),
+                                  spec, out_dir, name, formats, provenance=provenance)
     return written

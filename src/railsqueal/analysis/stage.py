@@ -184,15 +184,18 @@ def _harmonics(ds, prefix) -> list[dict]:
 
 
 def write_squeal_tables(spectra: Mapping[str, Mapping], sim_attrs: Mapping[str, Mapping],
-                        modes: Mapping, out_dir, opts: Mapping | None = None) -> list[Path]:
+                        modes: Mapping, out_dir, opts: Mapping | None = None,
+                        provenance: Mapping[str, str] | None = None,
+                        row_inputs: Mapping[str, str] | None = None) -> list[Path]:
     """Tables 5 and 6 (``table5_squeal_peaks``, ``table6_modes``; CSV, Markdown, HTML) into
     ``out_dir`` from the spectra (simulation id -> :func:`run_spectrum` datasets), the
-    simulations' root attributes and the wheelset-modes datasets."""
+    simulations' root attributes and the wheelset-modes datasets; ``provenance`` and
+    ``row_inputs`` (simulation id -> its spectrum's content digest) are recorded in them."""
     o = options(opts)
     tab_opts = {k: o[k] for k in st.DEFAULTS}
     frames = {"table5_squeal_peaks": st.table5(spectra, sim_attrs, tab_opts),
               "table6_modes": st.table6(spectra, sim_attrs, modes, tab_opts)}
-    return st.write_tables(frames, Path(out_dir))
+    return st.write_tables(frames, Path(out_dir), provenance=provenance, row_inputs=row_inputs)
 
 
 def make_simulation_figures(sim_id: str, sim_datasets: Mapping, spectrum_datasets: Mapping,

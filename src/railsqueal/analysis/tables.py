@@ -290,16 +290,8 @@ def write_tables(frames: Mapping[str, pd.DataFrame], out_dir: Path,
     provenance = dict(provenance or {})
     written = []
     for name, frame in frames.items():
-        table = frame.copy()
-        if row_inputs:
-            if "simulation" in table.columns:
-                table["input_content_digest"] = [row_inputs.get(str(s), "")
-                                                 for s in table["simulation"]]
-            elif "I" in row_inputs:  # Tables 3 and 4: Simulation I alone
-                table["input_content_digest"] = row_inputs["I"]
-        for key in ("config_digest", "git_commit"):
-            if key in provenance:
-                table[key] = provenance[key]
+        # Tables 3 and 4 (no simulation column) describe Simulation I alone
+        table = tf.with_provenance_columns(frame, provenance, row_inputs, single="I")
         written += tf.write_table(table, SPECS[name], out_dir, name, ("csv", "md"),
                                   provenance=provenance)
     return written

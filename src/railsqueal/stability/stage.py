@@ -156,16 +156,22 @@ CAPTION = ("Linear stability of each simulation about the time-domain model's ow
            "stage); the paper's main frequency is Table 5 of Giner-Navarro et al. (2018).")
 
 
-def write_table(frame, out_dir: Path) -> list[Path]:
-    """results/tables/stability.{csv,md} (atomic)."""
-    from railsqueal._tables import atomic_write_text
+def write_table(frame, out_dir: Path, provenance: Mapping[str, str] | None = None,
+                row_inputs: Mapping[str, str] | None = None) -> list[Path]:
+    """results/tables/stability.{csv,md} (atomic); ``provenance`` is listed under the caption,
+    and with ``row_inputs`` (simulation id -> content digest of its stability artifact) gives
+    the CSV's provenance columns (:func:`railsqueal._tables.with_provenance_columns`)."""
+    from railsqueal._tables import atomic_write_text, with_provenance_columns
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    csv = atomic_write_text(out_dir / "stability.csv", frame.to_csv(index=False))
+    table = with_provenance_columns(frame, provenance, row_inputs)
+    csv = atomic_write_text(out_dir / "stability.csv", table.to_csv(index=False))
+    prov = "".join(f"- `{k}`: {v}\n" for k, v in (provenance or {}).items())
     md = atomic_write_text(out_dir / "stability.md",
-                       "# Stability — unstable eigenvalues per simulation\n\n" + CAPTION
-                       + "\n\n" + frame.to_markdown(index=False) + "\n")
+                           "# Stability — unstable eigenvalues per simulation\n\n" + CAPTION
+                           + ("\n\nProvenance:\n\n" + prov if prov else "\n")
+                           + "\n" + frame.to_markdown(index=False) + "\n")
     return [csv, md]
 
 
