@@ -203,12 +203,18 @@ def squeal_map_frame(results: Mapping[str, Mapping], entries: Mapping[str, Mappi
 
 def squeal_map_figure(frame, out_dir: Path) -> list[Path]:
     """Per added-damping value, the map radius × friction of the maximum growth rate (colour;
-    > 0 unstable, hatched) with its frequency written in each cell. PNG + PDF."""
+    > 0 unstable, outlined in black) with its frequency and growth rate written in each cell;
+    the panels grow with the grid so that the cells stay readable. PNG + PDF."""
+    from matplotlib.patches import Rectangle
+
     from railsqueal._plot import pyplot_into, save_png_pdf
 
     plt, out_dir = pyplot_into(out_dir)
     damp = sorted(frame["added wheel axial damping ratio (1)"].unique())
-    fig, axes = plt.subplots(1, len(damp), figsize=(5.2 * len(damp), 4.2), squeeze=False)
+    n_r = int(frame["radius (m)"].nunique())
+    n_mu = int(frame["friction (1)"].nunique())
+    width, height = max(5.2, 0.95 * n_r + 2.6), max(4.2, 0.55 * n_mu + 1.6)
+    fig, axes = plt.subplots(1, len(damp), figsize=(width * len(damp), height), squeeze=False)
     vmax = max(float(np.abs(frame["max growth rate σ (1/s)"]).max()), 1e-9)
     for ax, z in zip(axes[0], damp, strict=True):
         sub = frame[frame["added wheel axial damping ratio (1)"] == z]
@@ -222,9 +228,12 @@ def squeal_map_figure(frame, out_dir: Path) -> list[Path]:
                        aspect="auto")
         for _, r in sub.iterrows():
             x, y = R.index(r["radius (m)"]), mu.index(r["friction (1)"])
-            ax.text(x, y, f"{r['its frequency (Hz)']:.0f} Hz\n"
-                    f"{r['max growth rate σ (1/s)']:+.2f} 1/s", ha="center", va="center",
-                    fontsize=7)
+            sigma = r["max growth rate σ (1/s)"]
+            ax.text(x, y, f"{r['its frequency (Hz)']:.0f} Hz\n{sigma:+.2f} 1/s", ha="center",
+                    va="center", fontsize=7)
+            if sigma > 0:
+                ax.add_patch(Rectangle((x - 0.5, y - 0.5), 1.0, 1.0, fill=False,
+                                       edgecolor="black", linewidth=1.2))
         ax.set_xticks(range(len(R)), [f"{v:g}" for v in R])
         ax.set_yticks(range(len(mu)), [f"{v:g}" for v in mu])
         ax.set_xlabel("curve radius R (m)")
