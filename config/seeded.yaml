@@ -4,8 +4,11 @@
 # plus an impulse of 0.01 N s on the inner wheel along its lateral contact axis, so that the
 # unstable (3,0,a) wheel mode (about 1 kHz, growth 1.8 and 6.3 1/s in the linear analysis)
 # shows its onset and, for III-norot, its growth into stick/slip and loss of contact.
-# About 20 min per simulation on one core. For a growth rate within 0.1 1/s of the analysis,
-# add `tangential_tolerance: 1.0e-8` under dynamics (about 3x the cost).
+# III takes 12 min of CPU, III-norot about 25 (its stick/slip phase costs 4-5 ms per step).
+# At the default tangential tolerance (1e-5) the solver's dead band damps III's slow onset
+# (1.75 1/s in the analysis, -0.1 to +0.8 1/s in the run, depending on the grid); for a growth
+# rate within 0.1 1/s of the analysis add `tangential_tolerance: 1.0e-8` under dynamics
+# (about 3x the cost). III-norot (6.3 1/s) follows the analysis at the default.
 results_dir: results/seeded
 run: [III, III-norot]
 squeal_map: null

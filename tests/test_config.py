@@ -345,3 +345,13 @@ def test_overlay_verdicts_agree_with_snakemake(tmp_path):
         config.load(PAPER_CONFIG, overlay)
     assert ours.value.errors == theirs.value.errors
     assert len(ours.value.errors) == 2
+
+
+def test_seeded_overlay_is_valid_and_writes_apart():
+    """config/seeded.yaml (the README's seeded runs) merges over config.yaml into a valid
+    configuration of two seeded 2 s runs, under its own results folder and without the map."""
+    cfg = config.load(PAPER_CONFIG, PAPER_CONFIG.parent / "seeded.yaml")
+    assert cfg["run"] == ["III", "III-norot"] and cfg["results_dir"] == "results/seeded"
+    assert config.squeal_map_ids(cfg) == []
+    assert cfg["dynamics"]["start_impulse_n_s"] == 0.01
+    assert cfg["discretisation"]["duration_s"] == 2.0
