@@ -101,6 +101,12 @@ def _definitions(frame: pd.DataFrame, spec: TableSpec) -> list[tuple[str, str]]:
             if c in frame.columns and spec.columns[c].definition]
 
 
+def provenance_markdown(provenance: Mapping[str, str] | None) -> list[str]:
+    """The Markdown lines listing ``provenance`` under a table's caption (none if empty)."""
+    prov = dict(provenance or {})
+    return ["Provenance:", ""] + [f"- `{k}`: {v}" for k, v in prov.items()] + [""] if prov else []
+
+
 def render(frame: pd.DataFrame, spec: TableSpec,
            provenance: Mapping[str, str] | None = None) -> dict[str, str]:
     """``{"csv": ..., "md": ..., "html": ...}`` of the table (see the module docstring);
@@ -113,9 +119,7 @@ def render(frame: pd.DataFrame, spec: TableSpec,
         return str(text).replace("|", "\\|")
 
     prov = dict(provenance or {})
-    md = [f"# {spec.title}", "", spec.caption, ""]
-    if prov:
-        md += ["Provenance:", ""] + [f"- `{k}`: {v}" for k, v in prov.items()] + [""]
+    md = [f"# {spec.title}", "", spec.caption, ""] + provenance_markdown(prov)
     md += [f"**Tolerance.** {spec.tolerance}", "",
           "| " + " | ".join(md_escape(h) for h in shown.columns) + " |",
           "|" + "---|" * len(shown.columns)]

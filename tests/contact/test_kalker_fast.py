@@ -245,12 +245,16 @@ def test_paper_grid_squeal_regime_default_tol():
 
 
 def test_tiny_patches():
-    # a patch of one element and of one row of elements (the contact may be a single column)
+    # patches of a single lateral column (b = 0.6 mm on 1 mm columns centred on the patch): two
+    # elements and twelve (the element centres (k + 1/2)·dx inside |x| < a: 2·ceil(a/dx − 1/2))
+    dx = 0.25e-3
     for a, b in ((0.2e-3, 0.6e-3), (1.5e-3, 0.6e-3)):
-        grid = ContactGrid(16, 5, 0.25e-3, 1e-3)
+        grid = ContactGrid(16, 5, dx, 1e-3)
         steps = [(5e3 * (1 + 0.1 * k), a, b, 1e-3, 5e-4, 0.1, 0.3, 1e-4) for k in range(5)]
         ref, new = _run(grid, steps, False), _run(grid, steps, True)
-        assert 1 <= (ref[-1]["p"] > 0).sum() <= 12
+        loaded = np.argwhere(ref[-1]["p"] > 0)
+        assert len(loaded) == 2 * math.ceil(a / dx - 0.5)
+        assert np.unique(loaded[:, 1]).size == 1
         for r, n in zip(ref, new, strict=True):
             assert np.abs(n["q1"] - r["q1"]).max() <= 1e-6 * 0.3 * r["p"].max()
             assert np.abs(n["q2"] - r["q2"]).max() <= 1e-6 * 0.3 * r["p"].max()

@@ -161,17 +161,15 @@ def write_table(frame, out_dir: Path, provenance: Mapping[str, str] | None = Non
     """results/tables/stability.{csv,md} (atomic); ``provenance`` is listed under the caption,
     and with ``row_inputs`` (simulation id -> content digest of its stability artifact) gives
     the CSV's provenance columns (:func:`railsqueal._tables.with_provenance_columns`)."""
-    from railsqueal._tables import atomic_write_text, with_provenance_columns
+    from railsqueal._tables import atomic_write_text, provenance_markdown, with_provenance_columns
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     table = with_provenance_columns(frame, provenance, row_inputs)
     csv = atomic_write_text(out_dir / "stability.csv", table.to_csv(index=False))
-    prov = "".join(f"- `{k}`: {v}\n" for k, v in (provenance or {}).items())
-    md = atomic_write_text(out_dir / "stability.md",
-                           "# Stability — unstable eigenvalues per simulation\n\n" + CAPTION
-                           + ("\n\nProvenance:\n\n" + prov if prov else "\n")
-                           + "\n" + frame.to_markdown(index=False) + "\n")
+    lines = ["# Stability — unstable eigenvalues per simulation", "", CAPTION, "",
+             *provenance_markdown(provenance), frame.to_markdown(index=False)]
+    md = atomic_write_text(out_dir / "stability.md", "\n".join(lines) + "\n")
     return [csv, md]
 
 
