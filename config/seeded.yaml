@@ -4,11 +4,10 @@
 # plus an impulse of 0.01 N s on the inner wheel along its lateral contact axis, so that the
 # unstable (3,0,a) wheel mode (about 1 kHz, growth 1.8 and 6.3 1/s in the linear analysis)
 # shows its onset and, for III-norot, its growth into stick/slip and loss of contact.
-# III takes 12 min of CPU, III-norot about 25 (its stick/slip phase costs 4-5 ms per step).
-# At the default tangential tolerance (1e-5) the solver's dead band damps III's slow onset
-# (1.75 1/s in the analysis, -0.1 to +0.8 1/s in the run, depending on the grid); for a growth
-# rate within 0.1 1/s of the analysis add `tangential_tolerance: 1.0e-8` under dynamics
-# (about 3x the cost). III-norot (6.3 1/s) follows the analysis at the default.
+# III takes about 20 min of CPU (3.4 ms per step), III-norot about 25 (its stick/slip phase
+# costs 4-5 ms per step). The default tangential tolerance (1e-5) resolves both onsets: its
+# stopping test is relative to each step's traction increment (docs/theory/contact_kalker.md,
+# "Fast non-steady step", item 6), so III grows at 1.759 1/s against the analysis' 1.758.
 results_dir: results/seeded
 run: [III, III-norot]
 squeal_map: null

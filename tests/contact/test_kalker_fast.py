@@ -36,6 +36,8 @@ from railsqueal.contact.types import ADHESION, OUTSIDE, SLIP
 
 G, NU = 80e9, 0.28
 TIGHT = 1e-10
+#: relative creepage oscillation of the dead-band test
+EPS = 1e-6
 
 
 def _copy(st: KalkerState) -> KalkerState:
@@ -285,3 +287,54 @@ print(s1.alloc - s0.alloc, s2.alloc - s1.alloc)
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          check=True).stdout.split()
     assert int(out[0]) == int(out[1])
+
+
+def _small_oscillation(step, tol, eps, fastpar=None):
+    """Amplitude (complex, N) of F2 at 1 kHz when ξ2 oscillates by ±eps·ξ2 about partial slip
+    on the paper's Simulation I inner patch (0.5 × 1 mm grid), after 500 steps of spin-up."""
+    a, b, F, mu, dt, f0 = 5.76e-3, 4.33e-3, 52e3, 0.4, 5e-6, 1000.0
+    grid = grid_for_ellipse(a, b, 0.5e-3, 1e-3, margin=1.15)
+    st = make_state(grid, 82e9, 0.28)
+    if fastpar is not None:
+        st.fastpar[:] = fastpar
+    n0, n = 500, 1400
+    f2 = np.zeros(n)
+    for k in range(n):
+        s = math.sin(2 * math.pi * f0 * k * dt) if k >= n0 else 0.0
+        code = step(st, F, a, b, 0.3 * 0.0037, 0.3 * 0.0046 * (1 + eps * s), 0.3 * 0.021, mu,
+                    22.18 * dt, tol, 100000)
+        assert code >= 0, code
+        f2[k] = st.out[1]
+    t = np.arange(n) * dt
+    m = t >= (n - 600) * dt  # the last three periods
+    M = np.c_[np.sin(2 * math.pi * f0 * t[m]), np.cos(2 * math.pi * f0 * t[m]), np.ones(m.sum())]
+    c = np.linalg.lstsq(M, f2[m], rcond=None)[0]
+    return complex(c[0], c[1])
+
+
+def test_small_oscillation_is_resolved_at_the_default_tolerance():
+    # The stop is relative to the step's traction increment (FAST_TOL_INC = 1e-2), so an
+    # oscillation of the creepage by ±1e-6 of itself, whose traction increments per step lie
+    # three orders below tol·max|q| = 1e-5·μp_max, is resolved at the default tolerance 1e-5:
+    # its F2 amplitude and phase equal the reference solver's at 1e-10 within 1e-2 (the bound
+    # FAST_TOL_INC·ρ/(1 − ρ) with the measured contraction ρ ≲ 0.5 of the sweeps; measured
+    # 6e-4). With the stop absolute in max|q| only (FAST_TOL_INC = ∞, the reference's test),
+    # the same oscillation falls into the solver's dead band: measured 39 % off (the reference
+    # solver at 1e-5: 10 %; on the 0.25 mm paper grid the whole response is lost).
+    from railsqueal.contact import kalker
+
+    ref = _small_oscillation(nonsteady_step_reference, TIGHT, EPS)
+    assert abs(ref) > 1e-3  # N: about 4 mN on 7 kN
+    fast = _small_oscillation(nonsteady_step, 1e-5, EPS)
+    assert abs(fast - ref) <= 1e-2 * abs(ref)
+    absolute = _make_fastpar(kalker, tol_inc=np.inf)
+    lost = _small_oscillation(nonsteady_step, 1e-5, EPS, fastpar=absolute)
+    assert abs(lost - ref) > 0.1 * abs(ref)
+
+
+def _make_fastpar(kalker, tol_inc):
+    fp = np.array([kalker.FAST_SKIP, kalker.FAST_ACT, kalker.FAST_PART_TOL, kalker.FAST_NPART,
+                   kalker.FAST_EXTRAP, kalker.FAST_OMEGA, kalker.FAST_ADAPT, kalker.FAST_TOL_INC,
+                   kalker.FAST_TOL_FLOOR])
+    fp[kalker.FP_TOL_INC] = tol_inc
+    return fp

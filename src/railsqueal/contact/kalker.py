@@ -39,10 +39,12 @@ minimisation of a strictly convex complementary energy over a product of discs, 
 converge from any start; warm starts from the previous step make them cheap.
 
 The per-step non-steady solve :func:`nonsteady_step` is the *fast path* of the same iteration
-(same element solve, order and stopping test): products and scatters in a transposed layout that
-vectorises, an incremental shifted product, no update for changes below 0.3·tol·max|q|, partial
-sweeps over the elements still changing most, and a quadratic-in-time warm start
-(docs/theory/contact_kalker.md, "Fast non-steady step"). The original implementation stays
+(same element solve and order): products and scatters in a transposed layout that vectorises, an
+incremental shifted product, no update for changes below 0.3 × the stopping bound, partial
+sweeps over the elements still changing most, a quadratic-in-time warm start, and a stopping
+test that is also relative to the step's traction increment, so that small oscillations are not
+lost in the dead band of an absolute test (docs/theory/contact_kalker.md, "Fast non-steady
+step", item 6). The original implementation stays
 callable as :func:`nonsteady_step_reference`, the reference of tests/contact/test_kalker_fast.py.
 
 Everything that runs per step is ``@numba.njit(cache=True)`` and works on preallocated arrays held
@@ -63,7 +65,7 @@ from railsqueal.contact.types import ADHESION, OUTSIDE, SLIP, TangentialSolution
 
 #: over-relaxation factor of the non-steady / shift sweeps (benchmarks/bench_contact.py)
 SOR_OMEGA = 1.0
-#: fast path: element changes below FAST_SKIP·tol·max|q| are not applied
+#: fast path: element changes below FAST_SKIP × the stopping bound are not applied
 FAST_SKIP = 0.3
 #: fast path warm start: order of the polynomial extrapolation in time (0, 1 or 2)
 FAST_EXTRAP = 2
@@ -72,8 +74,16 @@ FAST_EXTRAP = 2
 FAST_ACT = 0.5
 FAST_PART_TOL = 0.5
 FAST_NPART = 3
+#: fast path stopping test relative to the step: a sweep also has to change no traction by more
+#: than FAST_TOL_INC × the largest traction increment of the step, |q − q'| (so that a small
+#: oscillation is resolved to this fraction of itself instead of being lost inside tol·max|q|;
+#: docs/theory/contact_kalker.md, "Stopping test relative to the step"), but never below
+#: FAST_TOL_FLOOR·max|q| (rounding)
+FAST_TOL_INC = 1e-2
+FAST_TOL_FLOOR = 1e-11
 # indices into KalkerState.fastpar
-FP_SKIP, FP_ACT, FP_PART_TOL, FP_NPART, FP_EXTRAP, FP_OMEGA, FP_ADAPT = range(7)
+FP_SKIP, FP_ACT, FP_PART_TOL, FP_NPART, FP_EXTRAP, FP_OMEGA, FP_ADAPT, FP_TOL_INC, \
+    FP_TOL_FLOOR = range(9)
 #: fast path: changes below FAST_ADAPT × the previous full sweep's largest change are not
 #: applied either (0: off)
 FAST_ADAPT = 0.0
@@ -157,7 +167,8 @@ def make_state(grid: ContactGrid, G: float, nu: float) -> KalkerState:
         qppp1=z(), qppp2=z(),
         act=np.zeros(n1 * n2, dtype=np.int64),
         fastpar=np.array([FAST_SKIP, FAST_ACT, FAST_PART_TOL, FAST_NPART, FAST_EXTRAP,
-                          FAST_OMEGA, FAST_ADAPT], dtype=np.float64),
+                          FAST_OMEGA, FAST_ADAPT, FAST_TOL_INC, FAST_TOL_FLOOR],
+                         dtype=np.float64),
         hq1=z(), hq2=z(), hset=np.zeros(4 + 2 * n1, dtype=np.int64),
     )
     fill_tangential_kernel(n1, n2, grid.dx, grid.dy, G, nu, 0.0, st.K0)
@@ -726,15 +737,22 @@ def _relax(KT0, a11, a22, g, i, j, jmin, jmax, cilo, cihi, w1, w2, th1, th2, tq1
 
 @numba.njit(cache=True)
 def _gs_fast(KT0, g, ilo, ihi, jlo, jhi, jmin, jmax, cilo, cihi, w1, w2, th1, th2, tq1, tq2,
-             tu1, tu2, s1, s2, status, act, tol, maxit, work, fp):
+             tu1, tu2, s1, s2, status, act, qp1, qp2, tol, maxit, work, fp):
     """Block Gauss–Seidel of :func:`_gs_transient` (same order, same local solve) on the
     transposed work arrays with the vectorised scatter, plus *partial sweeps*: after a full
     sweep that did not converge, the elements whose change exceeded FAST_ACT × the sweep's
     largest change are relaxed again on their own (same order) until their largest change
     falls below FAST_PART_TOL·tol·max|q| or FAST_NPART partial sweeps; then the next full
     sweep. Every partial sweep is block coordinate descent on the same strictly convex energy,
-    so the convergence of the full sweeps is kept; only full sweeps are tested for the stop
-    (no traction changed by more than tol·max(max|q|, 1e-6 max g)), exactly as the reference.
+    so the convergence of the full sweeps is kept; only full sweeps are tested for the stop:
+    no traction changed by more than ref = min(tol·Q, max(FAST_TOL_INC·Δ, FAST_TOL_FLOOR·Q)),
+    Q = max(max|q|, 1e-6 max g), Δ = max|q − q'| the largest increment of the step so far
+    (q' = ``qp1/qp2``, the previous step's traction, row layout). The first term is the
+    reference's test; the second makes the stop relative to the step, so that an increment
+    smaller than tol·Q is resolved to FAST_TOL_INC of itself instead of falling inside the
+    dead band of an absolute test (docs/theory/contact_kalker.md, "Stopping test relative to
+    the step"). The first sweep skips changes below FAST_SKIP times the same bound with Δ from
+    the warm start.
 
     Returns (full sweeps, last max|Δq|); ``work[0]`` receives the element updates of the
     partial sweeps divided by the number of contact elements (their cost in sweeps)."""
@@ -752,12 +770,17 @@ def _gs_fast(KT0, g, ilo, ihi, jlo, jhi, jmin, jmax, cilo, cihi, w1, w2, th1, th
     it = 0
     dmax = 0.0
     qmax0 = 0.0
+    inc0 = 0.0
     for i in range(ilo, ihi):
         for j in range(jlo[i], jhi[i]):
             qmax0 = max(qmax0, abs(tq1[j, i]), abs(tq2[j, i]))
-    # changes below FAST_SKIP·tol·max|q| are not applied (nor scattered), also in the first
-    # sweep (the warm start is often exact to far better than tol in most elements)
-    skip = fp[FP_SKIP] * tol * max(qmax0, 1e-6 * gmax)
+            inc0 = max(inc0, abs(tq1[j, i] - qp1[i, j]), abs(tq2[j, i] - qp2[i, j]))
+    tol_inc = fp[FP_TOL_INC]
+    floor = fp[FP_TOL_FLOOR]
+    # changes below FAST_SKIP × the stopping bound are not applied (nor scattered), also in the
+    # first sweep (the warm start is often exact to far better than tol in most elements)
+    qref = max(qmax0, 1e-6 * gmax)
+    skip = fp[FP_SKIP] * min(tol * qref, max(tol_inc * inc0, floor * qref))
     nupd = 0
     npart = int(fp[FP_NPART])
     omega = fp[FP_OMEGA]
@@ -765,6 +788,7 @@ def _gs_fast(KT0, g, ilo, ihi, jlo, jhi, jmin, jmax, cilo, cihi, w1, w2, th1, th
         it += 1
         dmax = 0.0
         qmax = 0.0
+        inc = 0.0
         for i in range(ihi - 1, ilo - 1, -1):  # leading edge (+x1) first
             for j in range(jlo[i], jhi[i]):
                 ad, qn = _relax(KT0, a11, a22, g, i, j, jmin, jmax, cilo, cihi, w1, w2, th1,
@@ -773,7 +797,9 @@ def _gs_fast(KT0, g, ilo, ihi, jlo, jhi, jmin, jmax, cilo, cihi, w1, w2, th1, th
                     dmax = ad
                 if qn > qmax:
                     qmax = qn
-        ref = tol * max(qmax, 1e-6 * gmax)
+                inc = max(inc, abs(tq1[j, i] - qp1[i, j]), abs(tq2[j, i] - qp2[i, j]))
+        qref = max(qmax, 1e-6 * gmax)
+        ref = min(tol * qref, max(tol_inc * inc, floor * qref))
         skip = max(fp[FP_SKIP] * ref, fp[FP_ADAPT] * dmax)
         if dmax <= ref or it >= maxit:
             break
@@ -833,7 +859,8 @@ def nonsteady_step(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
     sweeps, last max|Δq|). Returns the number of sweeps; −1 if not converged in ``maxit``,
     −2 if the contact area touches the grid boundary (grid too small; forces still computed).
 
-    Same discrete problem and stopping test as :func:`nonsteady_step_reference`; see
+    Same discrete problem as :func:`nonsteady_step_reference`, whose stopping test it tightens
+    where the step's traction increment is small (FAST_TOL_INC); see
     docs/theory/contact_kalker.md ("Fast non-steady step").
     """
     n1, n2 = st.p.shape
@@ -871,7 +898,8 @@ def nonsteady_step(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
                 st.jlo, st.jhi, st.w1, st.w2)
     it, dmax = _gs_fast(st.KT0, st.g, ilo, ihi, st.jlo, st.jhi, jmin, jmax, st.cilo, st.cihi,
                         st.w1, st.w2, st.th1, st.th2, st.tq1, st.tq2, st.tu1, st.tu2, st.s1,
-                        st.s2, st.status, st.act, tol, maxit, st.tpar[1:], st.fastpar)
+                        st.s2, st.status, st.act, st.qp1, st.qp2, tol, maxit, st.tpar[1:],
+                        st.fastpar)
     for i in range(ilo, ihi):
         for j in range(st.jlo[i], st.jhi[i]):
             st.q1[i, j] = st.tq1[j, i]
@@ -930,14 +958,16 @@ def _warm_start(st, tol):
     True when u = A q left in st.u1/u2 by the previous solve is still exact (same contact,
     same start values, fewer than _REFRESH reuses in a row).
 
-    Same rule as the reference (:func:`_transient_core`): q' + (q' − q'') where the element
-    was in contact in both previous steps, skipped when the increment is below 10·tol·max|q|;
-    clipped to the new bound."""
+    The reference's rule (:func:`_transient_core`), q' + (q' − q'') where the element was in
+    contact in both previous steps (or the quadratic extrapolation, FAST_EXTRAP), clipped to
+    the new bound; skipped only when the increment is at the rounding level
+    (FAST_TOL_FLOOR·max|q|), not below the reference's 10·tol·max|q|, since the stopping test
+    is relative to the step's increment."""
     n1, n2 = st.p.shape
     ilo = st.rows[0]
     ihi = st.rows[1]
     same_set, dext, qmax = _warm_scan(st, ilo, ihi)
-    use_ext = dext > 10.0 * tol * qmax
+    use_ext = dext > st.fastpar[FP_TOL_FLOOR] * qmax
     order = int(st.fastpar[FP_EXTRAP])
     changed = False
     for i in range(n1):
