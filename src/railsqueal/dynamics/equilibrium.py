@@ -52,38 +52,76 @@ def contact_force_vector(frame: np.ndarray, F: np.ndarray) -> np.ndarray:
     return np.asarray(frame).T @ np.asarray(F)
 
 
-def start_tangential(system, dt: float, tol: float, maxit: int, *, max_steps: int = 20000,
-                     rtol: float = 1e-10):
-    """Kalker states at frozen quasi-static inputs, stepped until stationary.
-
-    Stationary: the force change over one step below ``rtol``·F3 after the particles have
-    crossed the grid twice. Returns (states, forces (2, 3), steps (2,)).
-    """
-    states, forces, steps = [], np.zeros((2, 3)), np.zeros(2, dtype=np.int64)
+def _until_stationary(system, dt: float, step, what: str, max_steps: int, rtol: float):
+    """Step each contact at its frozen quasi-static inputs until stationary: the force change
+    over one step below ``rtol``·F3 after the particles have crossed the grid twice.
+    ``step(s, c, a, b, distance)`` advances contact s by one step and returns (F1, F2).
+    Returns (forces (2, 3), steps (2,))."""
+    forces, steps = np.zeros((2, 3)), np.zeros(2, dtype=np.int64)
     distance = system.speed * dt
     for s, c in enumerate(system.contacts):
-        st = make_state(c.grid, system.G, system.nu)
         sc = (c.F3_bar / system.E_star) ** (1.0 / 3.0)
         a, b = c.alpha_a * sc, c.alpha_b * sc
         n_min = int(np.ceil(2.0 * c.grid.n1 * c.grid.dx / distance))
         prev = np.array([np.inf, np.inf])
         for k in range(max_steps):
-            code = nonsteady_step(st, c.F3_bar, a, b, c.xi_bar[0], c.xi_bar[1], c.xi_bar[2],
-                                  c.friction, distance, tol, maxit)
-            if code < 0:
-                raise RuntimeError(f"simulation {system.sim_id!r}, {c.side} wheel: the "
-                                   f"tangential start-up failed (solver code {code}: "
-                                   f"{'grid too small' if code == -2 else 'not converged'})")
-            F = np.array([st.out[OUT_F1], st.out[OUT_F2]])
+            F = np.array(step(s, c, a, b, distance))
             if k >= n_min and np.max(np.abs(F - prev)) <= rtol * c.F3_bar:
                 break
             prev = F
         else:
-            raise RuntimeError(f"simulation {system.sim_id!r}, {c.side} wheel: tangential "
+            raise RuntimeError(f"simulation {system.sim_id!r}, {c.side} wheel: {what} "
                                f"state not stationary after {max_steps} steps")
-        states.append(st)
         forces[s] = (F[0], F[1], c.F3_bar)
         steps[s] = k + 1
+    return forces, steps
+
+
+def start_tangential(system, dt: float, tol: float, maxit: int, *, max_steps: int = 20000,
+                     rtol: float = 1e-10):
+    """Kalker states at frozen quasi-static inputs, stepped until stationary
+    (:func:`_until_stationary`). Returns (states, forces (2, 3), steps (2,))."""
+    states = [make_state(c.grid, system.G, system.nu) for c in system.contacts]
+
+    def step(s, c, a, b, distance):
+        st = states[s]
+        code = nonsteady_step(st, c.F3_bar, a, b, c.xi_bar[0], c.xi_bar[1], c.xi_bar[2],
+                              c.friction, distance, tol, maxit)
+        if code < 0:
+            raise RuntimeError(f"simulation {system.sim_id!r}, {c.side} wheel: the "
+                               f"tangential start-up failed (solver code {code}: "
+                               f"{'grid too small' if code == -2 else 'not converged'})")
+        return st.out[OUT_F1], st.out[OUT_F2]
+
+    forces, steps = _until_stationary(system, dt, step, "tangential", max_steps, rtol)
+    return states, forces, steps
+
+
+def fastsim_states(system) -> list:
+    """Transient FASTSIM states (``FastsimTransientState``, parabolic traction bound, Kalker
+    1982) on the element centres of each contact's grid, virgin."""
+    from railsqueal.contact.fastsim import FastsimTransientState
+
+    return [FastsimTransientState.create(c.grid.x1, c.grid.x2, system.G, system.nu)
+            for c in system.contacts]
+
+
+def start_fastsim(system, dt: float, *, max_steps: int = 20000, rtol: float = 1e-10):
+    """Transient FASTSIM at frozen quasi-static inputs, stepped until stationary (the same
+    criterion as :func:`start_tangential`). Returns (states, forces (2, 3), steps (2,))."""
+    from railsqueal.contact.fastsim import fastsim_transient_kernel
+
+    states = fastsim_states(system)
+
+    def step(s, c, a, b, distance):
+        fs = states[s]
+        F1, F2, _, _ = fastsim_transient_kernel(
+            fs.table, system.nu, system.G, a, b, c.xi_bar[0], c.xi_bar[1], c.xi_bar[2],
+            c.friction, c.F3_bar, distance, fs.pressure_kind, fs.extrapolate,
+            *fs.kernel_args())
+        return F1, F2
+
+    forces, steps = _until_stationary(system, dt, step, "FASTSIM", max_steps, rtol)
     return states, forces, steps
 
 

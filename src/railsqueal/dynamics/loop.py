@@ -25,7 +25,10 @@ by second-order extrapolation, v_n ≈ (3 v_{n−½} − v_{n−3/2})/2: Hertz f
 shift V·Δt (:func:`railsqueal.contact.kalker.nonsteady_step`), which treats the stiff creep
 "damper" implicitly inside the patch. Optionally the contact is linearised about the start
 (Hertz tangent; Kalker's linear creep law for the creepage increments about the start forces,
-spin frozen) for the verification against the exact solution of the linear system.
+spin frozen) for the verification against the exact solution of the linear system. For quick
+studies the tangential contact can be Kalker's transient FASTSIM instead
+(:func:`railsqueal.contact.fastsim.fastsim_transient_kernel`, the same Hertzian patch, travel
+V·Δt per step, one pass without iteration; docs/theory/dynamics.md, "FASTSIM in the loop").
 """
 
 from __future__ import annotations
@@ -37,19 +40,20 @@ import numba
 import numpy as np
 import scipy.sparse as sp
 
+from railsqueal.contact.fastsim import fastsim_transient_kernel
 from railsqueal.contact.kalker import OUT_F1, OUT_F2, OUT_ITER, OUT_SLIPFRAC, nonsteady_step
 
 # indices of the per-wheel scalar parameters (cpar[side, :])
 C_KH, C_DELTA, C_AA, C_AB, C_ESTAR, C_XI1, C_XI2, C_SPIN, C_MU, C_LIN_K, C_LIN_C11, \
-    C_LIN_C22, C_LIN_C23, C_F1_FROZEN, C_F2_FROZEN = range(15)
-N_CPAR = 15
+    C_LIN_C22, C_LIN_C23, C_F1_FROZEN, C_F2_FROZEN, C_G, C_NU, C_A_MAX, C_B_MAX = range(19)
+N_CPAR = 19
 # recorder columns per wheel (rec[step, side, :])
 R_F1, R_F2, R_F3, R_MUF3, R_FT, R_XI1, R_XI2, R_SPIN, R_SLIP, R_LOSS, R_ITER = range(11)
 N_REC = 11
 REC_NAMES = ("F1", "F2", "F3", "traction_bound", "tangential_force", "xi1", "xi2", "spin",
              "slip_fraction", "contact_loss", "iterations")
 # contact models
-MODEL_KALKER, MODEL_LINEAR, MODEL_FROZEN = 0, 1, 2
+MODEL_KALKER, MODEL_LINEAR, MODEL_FROZEN, MODEL_FASTSIM = 0, 1, 2, 3
 # exit codes of run_chunk
 OK, SOLVER_NOT_CONVERGED, GRID_TOO_SMALL, NON_FINITE = 0, 1, 2, 3
 
@@ -156,8 +160,13 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
               phi_w, dphi_w, th_r, dth_r, frame, cpar, ref, st0, st1,
               q, vq, vq_old, p, vp, vp_old, fc, work_w, work_g, work_v, work_r,
               rec, rec_q, rec_q_k0, rec_rigid, rigid_map, rec_energy, fam, omega2_w, omega2_r,
-              q_bar, p_bar, patch_k0, patch_every, patch_n, pq, pstat, pp):
+              q_bar, p_bar, patch_k0, patch_every, patch_n, pq, pstat, pp, fs_table, fs_kind,
+              fs0, fs1):
     """Advance steps k0 … k1−1 (step k records the state at t_k, then advances to t_{k+1}).
+
+    ``fs_table``, ``fs_kind`` (pressure kind, extrapolation), ``fs0``/``fs1``: the transient
+    FASTSIM states of both wheels (``FastsimTransientState.kernel_args()``), used with
+    MODEL_FASTSIM only.
 
     ``ref[side]``: reference wheel displacement (0:3), rail displacement (3:6) and relative
     velocity (6:9) at equilibrium. Returns (exit code, step reached). Exit codes: OK,
@@ -202,6 +211,28 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
                 F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot) if dtot > 0.0 else 0.0
                 F1 = cpar[s, C_F1_FROZEN]
                 F2 = cpar[s, C_F2_FROZEN]
+            elif model == MODEL_FASTSIM:
+                fs = fs0 if s == 0 else fs1
+                F1 = 0.0
+                F2 = 0.0
+                iters = 1.0
+                if dtot > 0.0:
+                    F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot)
+                    sc = (F3 / cpar[s, C_ESTAR]) ** (1.0 / 3.0)
+                    aa = cpar[s, C_AA] * sc
+                    bb = cpar[s, C_AB] * sc
+                    if aa > cpar[s, C_A_MAX] or bb > cpar[s, C_B_MAX]:
+                        return GRID_TOO_SMALL, k
+                    F1, F2, _, slipfrac = fastsim_transient_kernel(
+                        fs_table, cpar[s, C_NU], cpar[s, C_G], aa, bb, xi1, xi2, phi_sp, mu,
+                        F3, distance, fs_kind[0], fs_kind[1], *fs)
+                else:
+                    # separated: no traction; the memory restarts from a virgin contact
+                    F3 = 0.0
+                    loss = 1.0
+                    fs[4][:, :, :] = 0.0  # p_old
+                    fs[6][:, :] = 0  # in_old
+                    fs[7][:] = 0.0  # aj_old
             else:
                 if dtot > 0.0:
                     F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot)

@@ -19,14 +19,21 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from railsqueal.contact.creep_coefficients import creep_coefficients
+from railsqueal.contact.kalker import make_state
 from railsqueal.dynamics import loop as L
-from railsqueal.dynamics.equilibrium import solve_equilibrium, start_tangential
+from railsqueal.dynamics.equilibrium import (
+    fastsim_states,
+    solve_equilibrium,
+    start_fastsim,
+    start_tangential,
+)
 from railsqueal.dynamics.system import WHEEL_FAMILIES, CoupledSystem
 
 __all__ = ["Run", "prepare", "run", "datasets", "state_arrays", "restore_state",
            "stability_frequency", "SimulationError"]
 
-_MODELS = {"kalker": L.MODEL_KALKER, "linear": L.MODEL_LINEAR, "frozen": L.MODEL_FROZEN}
+_MODELS = {"kalker": L.MODEL_KALKER, "linear": L.MODEL_LINEAR, "frozen": L.MODEL_FROZEN,
+           "fastsim": L.MODEL_FASTSIM}
 
 
 class SimulationError(RuntimeError):
@@ -43,6 +50,7 @@ class Run:
     eq: object
     arrays: dict  #: every array the loop reads or writes (state, recorders, matrices)
     states: list  #: the two KalkerState namedtuples
+    fastsim: list = field(default_factory=list)  #: the two FastsimTransientState (fastsim model)
     step: int = 0
     cost: dict = field(default_factory=dict)
 
@@ -122,13 +130,18 @@ def prepare(system: CoupledSystem, *, dt: float, duration: float, options: dict,
             f"dt·ω_max ≤ {limit} and the coupled system with the contact stiffnesses reaches "
             f"ω_max = {w_max:.4g} rad/s ({w_max / (2 * math.pi):.0f} Hz): use "
             f"time_step_s ≤ {limit / w_max:.3g} s")
-    states, forces, steps = start_tangential(system, dt, *_solver_settings(options))
+    if model_name == "fastsim":
+        fastsim, forces, steps = start_fastsim(system, dt)
+        states = [make_state(c.grid, system.G, system.nu) for c in system.contacts]  # unused
+    else:
+        states, forces, steps = start_tangential(system, dt, *_solver_settings(options))
+        fastsim = None
     eq = solve_equilibrium(system, forces, axle_load=axle_load,
                            max_correction_fraction=float(
                                options.get("max_axlebox_correction_fraction", 0.01)))
     eq.tangential_steps = steps
     run = build_run(system, dt=dt, duration=duration, options=options, eq=eq, states=states,
-                    omega_max=w_max)
+                    omega_max=w_max, fastsim=fastsim)
     apply_start_impulse(run, float(options.get("start_impulse_n_s", 0.0)),
                         options.get("start_impulse_wheel", "inner"),
                         options.get("start_impulse_direction", "lateral"))
@@ -155,8 +168,9 @@ def _solver_settings(options) -> tuple[float, int]:
 
 
 def build_run(system: CoupledSystem, *, dt: float, duration: float, options: dict, eq,
-              states, omega_max: float = float("nan")) -> Run:
-    """Step matrices, state and recorders of a run from a given start (``eq``, ``states``)."""
+              states, omega_max: float = float("nan"), fastsim=None) -> Run:
+    """Step matrices, state and recorders of a run from a given start (``eq``, ``states``;
+    ``fastsim``: the FASTSIM states of the fastsim model, virgin ones otherwise)."""
     model_name = options.get("contact_model", "kalker")
     model = _MODELS[model_name]
     tol, maxit = _solver_settings(options)
@@ -188,6 +202,10 @@ def build_run(system: CoupledSystem, *, dt: float, duration: float, options: dic
         cpar[s, L.C_LIN_C11:L.C_LIN_C23 + 1] = _linear_creep(system, c)
         cpar[s, L.C_F1_FROZEN] = forces[s, 0]
         cpar[s, L.C_F2_FROZEN] = forces[s, 1]
+        cpar[s, L.C_G] = system.G
+        cpar[s, L.C_NU] = system.nu
+        cpar[s, L.C_A_MAX] = 0.5 * c.grid.n1 * c.grid.dx  # FASTSIM: the patch must fit
+        cpar[s, L.C_B_MAX] = 0.5 * c.grid.n2 * c.grid.dy
     modal_window = float(options.get("modal_window_s", 0.05))
     n_q = min(n_steps, max(1, int(round(modal_window / dt))))
     patch_window = float(options.get("patch_window_s", 0.005))
@@ -222,8 +240,12 @@ def build_run(system: CoupledSystem, *, dt: float, duration: float, options: dic
     opts = dict(options, contact_model=model_name, tol=tol, maxit=maxit,
                 rec_q_k0=n_steps - n_q, patch_k0=n_steps - patch_n * patch_every,
                 patch_every=patch_every, patch_n=patch_n, omega_max=omega_max)
+    if fastsim is None:
+        fastsim = fastsim_states(system)
+    arr["fs_table"] = fastsim[0].table
+    arr["fs_kind"] = np.array([fastsim[0].pressure_kind, fastsim[0].extrapolate], dtype=np.int64)
     return Run(system=system, options=opts, dt=dt, n_steps=n_steps, model=model, eq=eq,
-               arrays=arr, states=list(states))
+               arrays=arr, states=list(states), fastsim=list(fastsim))
 
 
 def _chunk(run: Run, k1: int) -> tuple[int, int]:
@@ -238,7 +260,9 @@ def _chunk(run: Run, k1: int) -> tuple[int, int]:
         a["work_w"], a["work_g"], a["work_v"], a["work_r"],
         a["rec"], a["rec_q"], o["rec_q_k0"], a["rec_rigid"], a["rigid_map"], a["rec_energy"],
         a["fam"], a["omega2_w"], a["omega2_r"], a["q_bar"], a["p_bar"],
-        o["patch_k0"], o["patch_every"], o["patch_n"], a["pq"], a["pstat"], a["pp"])
+        o["patch_k0"], o["patch_every"], o["patch_n"], a["pq"], a["pstat"], a["pp"],
+        a["fs_table"], a["fs_kind"], run.fastsim[0].kernel_args(),
+        run.fastsim[1].kernel_args())
 
 
 def run(run: Run, *, checkpoint=None, log=None) -> Run:
@@ -308,6 +332,10 @@ def structural_cost_per_step(run: Run, nsteps: int = 2000) -> float:
     return (time.process_time() - t0) / nsteps
 
 
+#: arrays of a FastsimTransientState that carry its memory and outputs (checkpointed)
+FASTSIM_STATE = ("p_old", "xr_old", "in_old", "aj_old", "pressure", "xr", "weight", "traction",
+                 "slip", "status", "row_p", "row_x", "row_in", "work")
+
 #: arrays of the run state saved in a checkpoint (besides both tangential states)
 STATE_KEYS = ("q", "vq", "vq_old", "p", "vp", "vp_old", "fc", "rec", "rec_q", "rec_rigid",
               "rec_energy", "pq", "pstat", "pp")
@@ -319,6 +347,9 @@ def state_arrays(run: Run) -> dict:
     for s, st in enumerate(run.states):
         for name in st._fields:
             out[f"kalker{s}/{name}"] = getattr(st, name)
+    for s, fs in enumerate(run.fastsim):
+        for name in FASTSIM_STATE:
+            out[f"fastsim{s}/{name}"] = getattr(fs, name)
     out["step"] = np.array(run.step, dtype=np.int64)
     out["cost_cpu_s"] = np.array(run.cost.get("cpu_s", 0.0))
     out["cost_wall_s"] = np.array(run.cost.get("wall_s", 0.0))
@@ -332,6 +363,9 @@ def restore_state(run: Run, saved: dict) -> None:
     for s, st in enumerate(run.states):
         for name in st._fields:
             getattr(st, name)[...] = saved[f"kalker{s}/{name}"]
+    for s, fs in enumerate(run.fastsim):
+        for name in FASTSIM_STATE:
+            getattr(fs, name)[...] = saved[f"fastsim{s}/{name}"]
     run.step = int(saved["step"])
     run.cost["cpu_s"] = float(saved["cost_cpu_s"])
     run.cost["wall_s"] = float(saved["cost_wall_s"])
