@@ -318,7 +318,7 @@ def test_small_oscillation_is_resolved_at_the_default_tolerance():
     # three orders below tol·max|q| = 1e-5·μp_max, is resolved at the default tolerance 1e-5:
     # its F2 amplitude and phase equal the reference solver's at 1e-10 within 1e-2 (the bound
     # FAST_TOL_INC·ρ/(1 − ρ) with the measured contraction ρ ≲ 0.5 of the sweeps; measured
-    # 6e-4). With the stop absolute in max|q| only (FAST_TOL_INC = ∞, the reference's test),
+    # 6.4e-4). With the stop absolute in max|q| only (FAST_TOL_INC = ∞, the reference's test),
     # the same oscillation falls into the solver's dead band: measured 39 % off (the reference
     # solver at 1e-5: 10 %; on the 0.25 mm paper grid the whole response is lost).
     from railsqueal.contact import kalker

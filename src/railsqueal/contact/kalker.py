@@ -78,9 +78,11 @@ FAST_NPART = 3
 #: than FAST_TOL_INC × the largest traction increment of the step, |q − q'| (so that a small
 #: oscillation is resolved to this fraction of itself instead of being lost inside tol·max|q|;
 #: docs/theory/contact_kalker.md, "Stopping test relative to the step"), but never below
-#: FAST_TOL_FLOOR·max|q| (rounding)
+#: FAST_TOL_FLOOR·tol·max|q|, the level of a stationary state's drift (a floor of 1e-6·tol
+#: doubled the sweeps of an equilibrium run, 1e-3·tol left a partial-slip state in a limit
+#: cycle at 2.6 sweeps per step; 1e-4·tol settles both to 1.00, docs/theory/contact_kalker.md)
 FAST_TOL_INC = 1e-2
-FAST_TOL_FLOOR = 1e-11
+FAST_TOL_FLOOR = 1e-4
 # indices into KalkerState.fastpar
 FP_SKIP, FP_ACT, FP_PART_TOL, FP_NPART, FP_EXTRAP, FP_OMEGA, FP_ADAPT, FP_TOL_INC, \
     FP_TOL_FLOOR = range(9)
@@ -89,6 +91,11 @@ FP_SKIP, FP_ACT, FP_PART_TOL, FP_NPART, FP_EXTRAP, FP_OMEGA, FP_ADAPT, FP_TOL_IN
 FAST_ADAPT = 0.0
 #: fast path: over-relaxation of the elements in adhesion (slip elements: ω = 1)
 FAST_OMEGA = 1.0
+#: fast path: the warm start extrapolates in time only where the last increment exceeds this ×
+#: the stopping floor (FAST_TOL_FLOOR·tol·max|q|): the extrapolation amplifies the previous
+#: steps' remaining errors (up to 7× for the quadratic rule), which a stationary state's drift
+#: is made of
+_EXT_OVER_FLOOR = 10.0
 #: steps between full recomputations of u = A q when the warm start reuses it
 _REFRESH = 64
 
@@ -745,7 +752,7 @@ def _gs_fast(KT0, g, ilo, ihi, jlo, jhi, jmin, jmax, cilo, cihi, w1, w2, th1, th
     falls below FAST_PART_TOL·tol·max|q| or FAST_NPART partial sweeps; then the next full
     sweep. Every partial sweep is block coordinate descent on the same strictly convex energy,
     so the convergence of the full sweeps is kept; only full sweeps are tested for the stop:
-    no traction changed by more than ref = min(tol·Q, max(FAST_TOL_INC·Δ, FAST_TOL_FLOOR·Q)),
+    no traction changed by more than ref = min(tol·Q, max(FAST_TOL_INC·Δ, FAST_TOL_FLOOR·tol·Q)),
     Q = max(max|q|, 1e-6 max g), Δ = max|q − q'| the largest increment of the step so far
     (q' = ``qp1/qp2``, the previous step's traction, row layout). The first term is the
     reference's test; the second makes the stop relative to the step, so that an increment
@@ -776,7 +783,7 @@ def _gs_fast(KT0, g, ilo, ihi, jlo, jhi, jmin, jmax, cilo, cihi, w1, w2, th1, th
             qmax0 = max(qmax0, abs(tq1[j, i]), abs(tq2[j, i]))
             inc0 = max(inc0, abs(tq1[j, i] - qp1[i, j]), abs(tq2[j, i] - qp2[i, j]))
     tol_inc = fp[FP_TOL_INC]
-    floor = fp[FP_TOL_FLOOR]
+    floor = fp[FP_TOL_FLOOR] * tol
     # changes below FAST_SKIP × the stopping bound are not applied (nor scattered), also in the
     # first sweep (the warm start is often exact to far better than tol in most elements)
     qref = max(qmax0, 1e-6 * gmax)
@@ -960,14 +967,14 @@ def _warm_start(st, tol):
 
     The reference's rule (:func:`_transient_core`), q' + (q' − q'') where the element was in
     contact in both previous steps (or the quadratic extrapolation, FAST_EXTRAP), clipped to
-    the new bound; skipped only when the increment is at the rounding level
-    (FAST_TOL_FLOOR·max|q|), not below the reference's 10·tol·max|q|, since the stopping test
-    is relative to the step's increment."""
+    the new bound; skipped only when the increment is below _EXT_OVER_FLOOR × the stopping
+    floor (FAST_TOL_FLOOR·tol·max|q|), not below the reference's 10·tol·max|q|, since the
+    stopping test is relative to the step's increment."""
     n1, n2 = st.p.shape
     ilo = st.rows[0]
     ihi = st.rows[1]
     same_set, dext, qmax = _warm_scan(st, ilo, ihi)
-    use_ext = dext > st.fastpar[FP_TOL_FLOOR] * qmax
+    use_ext = dext > _EXT_OVER_FLOOR * st.fastpar[FP_TOL_FLOOR] * tol * qmax
     order = int(st.fastpar[FP_EXTRAP])
     changed = False
     for i in range(n1):
