@@ -83,6 +83,9 @@ FAST_NPART = 3
 #: cycle at 2.6 sweeps per step; 1e-4·tol settles both to 1.00, docs/theory/contact_kalker.md)
 FAST_TOL_INC = 1e-2
 FAST_TOL_FLOOR = 1e-4
+#: ... and never below this × max|q| whatever the tolerance (rounding: at tol = 1e-12 the floor
+#: FAST_TOL_FLOOR·tol would ask for changes below the round-off of the sums, never reached)
+_FLOOR_ROUNDING = 1e-13
 # indices into KalkerState.fastpar
 FP_SKIP, FP_ACT, FP_PART_TOL, FP_NPART, FP_EXTRAP, FP_OMEGA, FP_ADAPT, FP_TOL_INC, \
     FP_TOL_FLOOR = range(9)
@@ -783,7 +786,7 @@ def _gs_fast(KT0, g, ilo, ihi, jlo, jhi, jmin, jmax, cilo, cihi, w1, w2, th1, th
             qmax0 = max(qmax0, abs(tq1[j, i]), abs(tq2[j, i]))
             inc0 = max(inc0, abs(tq1[j, i] - qp1[i, j]), abs(tq2[j, i] - qp2[i, j]))
     tol_inc = fp[FP_TOL_INC]
-    floor = fp[FP_TOL_FLOOR] * tol
+    floor = max(fp[FP_TOL_FLOOR] * tol, _FLOOR_ROUNDING)
     # changes below FAST_SKIP × the stopping bound are not applied (nor scattered), also in the
     # first sweep (the warm start is often exact to far better than tol in most elements)
     qref = max(qmax0, 1e-6 * gmax)
@@ -974,7 +977,7 @@ def _warm_start(st, tol):
     ilo = st.rows[0]
     ihi = st.rows[1]
     same_set, dext, qmax = _warm_scan(st, ilo, ihi)
-    use_ext = dext > _EXT_OVER_FLOOR * st.fastpar[FP_TOL_FLOOR] * tol * qmax
+    use_ext = dext > _EXT_OVER_FLOOR * max(st.fastpar[FP_TOL_FLOOR] * tol, _FLOOR_ROUNDING) * qmax
     order = int(st.fastpar[FP_EXTRAP])
     changed = False
     for i in range(n1):
