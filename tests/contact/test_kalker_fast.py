@@ -338,3 +338,36 @@ def _make_fastpar(kalker, tol_inc):
                    kalker.FAST_TOL_FLOOR])
     fp[kalker.FP_TOL_INC] = tol_inc
     return fp
+
+
+def test_constant_inputs_settle_to_the_stationary_state_at_one_sweep():
+    # Constant inputs: the stationary tractions are a fixed point of the step, so the stopped
+    # iteration must reach them and then cost one sweep (nothing left to change). The paper's
+    # Simulation I inner patch in partial slip (creepages × 0.3, docs/benchmarks.md, regime
+    # "partial"; 0.25 × 1 mm grid): one sweep per step from step 1151 on, where a stopping
+    # floor equal to the warm start's extrapolation threshold (both 1e-3·tol) left a limit
+    # cycle of the stopped iteration at 2.6 sweeps per step for ever (docs/theory/
+    # contact_kalker.md, "Fast non-steady step", items 5-6). The settled
+    # forces equal the reference solver's stationary forces at tolerance 1e-9 within 1e-5,
+    # the solver tolerance (the fast step stops a few tol·max|q| off the discrete solution,
+    # at most about tol of the force; measured 1.6e-10, and the reference from a cold start
+    # agrees with the one from the settled state to 7e-12).
+    from railsqueal.contact.kalker import OUT_F1, OUT_F2, OUT_ITER
+
+    a, b, F3, mu, dt = 5.76e-3, 4.33e-3, 52e3, 0.4, 5e-6
+    xi = (0.3 * 0.0037, 0.3 * 0.0046, 0.3 * 0.021)
+    gr = grid_for_ellipse(a, b, 0.25e-3, 1e-3, margin=1.15)
+
+    def run(st, step, tol, n):
+        sweeps = np.zeros(n)
+        for k in range(n):
+            assert step(st, F3, a, b, *xi, mu, 22.18 * dt, tol, 100000) >= 0
+            sweeps[k] = st.out[OUT_ITER]
+        return sweeps, np.array([st.out[OUT_F1], st.out[OUT_F2]])
+
+    st = make_state(gr, G, NU)
+    sweeps, F_fast = run(st, nonsteady_step, 1e-5, 2000)
+    assert np.all(sweeps[-500:] == 1.0), np.unique(sweeps[-500:], return_counts=True)
+    # the reference from the settled state (the fixed point does not depend on the start)
+    _, F_ref = run(_copy(st), nonsteady_step_reference, 1e-9, 300)
+    assert np.all(np.abs(F_fast - F_ref) <= 1e-5 * np.abs(F_ref).max()), (F_fast, F_ref)

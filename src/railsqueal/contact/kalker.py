@@ -78,9 +78,10 @@ FAST_NPART = 3
 #: than FAST_TOL_INC × the largest traction increment of the step, |q − q'| (so that a small
 #: oscillation is resolved to this fraction of itself instead of being lost inside tol·max|q|;
 #: docs/theory/contact_kalker.md, "Stopping test relative to the step"), but never below
-#: FAST_TOL_FLOOR·tol·max|q|, the level of a stationary state's drift (a floor of 1e-6·tol
-#: doubled the sweeps of an equilibrium run, 1e-3·tol left a partial-slip state in a limit
-#: cycle at 2.6 sweeps per step; 1e-4·tol settles both to 1.00, docs/theory/contact_kalker.md)
+#: FAST_TOL_FLOOR·tol·max|q|, the level of a stationary state's drift (with the warm start's
+#: extrapolation threshold _EXT_OVER_FLOOR above it, stationary states settle at one sweep per
+#: step; floor and threshold equal left a partial-slip state in a limit cycle at 2.6 sweeps,
+#: both at 1e-11·max|q| doubled an equilibrium run's sweeps; docs/theory/contact_kalker.md)
 FAST_TOL_INC = 1e-2
 FAST_TOL_FLOOR = 1e-4
 #: ... and never below this × max|q| whatever the tolerance (rounding: at tol = 1e-12 the floor
