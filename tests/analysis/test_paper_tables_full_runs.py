@@ -143,3 +143,43 @@ def test_table6_carries_every_paper_row(full_results):
         # the labelled nearest mode is within the stated tolerance where flagged so
         if r["flag"] == "within":
             assert abs(r["squeal − nearest branch [Hz, signed]"]) <= r["tolerance [Hz]"]
+
+
+def test_equilibrium_drift_grows_at_the_analysis_rigid_eigenvalue(full_results):
+    """The unperturbed full runs start at their exact equilibrium, but the wheelset's slow
+    rigid-body motion under the constant axlebox forces is unstable in several of them (full
+    slip: the saturated creep forces neither restore nor damp it). Seeded by the tangential
+    solver's stopping error (~1e-10 m), it grows out of the round-off within the 1 s: a second,
+    independent estimate of the analysis' rigid-body eigenvalues. Where the lateral rigid motion
+    grows by more than 100× over the run, the matrix pencil of it (0.2–1.0 s, order 4) has its
+    pole that dominates at the end equal to the most unstable eigenvalue of the stability
+    artifact: frequency within 0.05 Hz, growth rate within 2 % (measured on 2026-12-22:
+    I 2.815 Hz, +7.702 1/s — which the search from the rigid poles had missed before the
+    completion covered the rigid-body cluster —, II 2.45 Hz +7.78, VII 1.71 Hz +7.46 against
+    +7.51, VIII 3.75 Hz +6.99)."""
+    from railsqueal.analysis.pencil import matrix_pencil
+
+    checked = []
+    for sim in _paper_run_ids():
+        art = io.read_artifact(full_results / "simulate" / f"{sim}.h5")
+        t = io.dataset_array(art.datasets, "time_s")
+        y = io.dataset_array(art.datasets, "wheelset/rigid_motion")[:, 1]
+        first, last = np.abs(y[t < 0.2]).max(), np.abs(y[t > t[-1] - 0.2]).max()
+        if not (t[-1] >= 0.9 and last > 100.0 * first):
+            continue
+        m = t >= 0.2
+        dec = 40
+        dt = (t[1] - t[0]) * dec
+        s_fit, amp = matrix_pencil(y[m][::dec], dt, order=4)
+        # the pole that dominates at the end of the run
+        size_end = np.abs(amp) * np.exp(s_fit.real * (t[-1] - 0.2))
+        s_td = s_fit[np.argmax(np.where(s_fit.imag >= 0, size_end, 0.0))]
+        stab = io.read_artifact(full_results / "stability" / f"{sim}.h5",
+                                "railsqueal.stability/1").datasets
+        lam = (io.dataset_array(stab, "eigenvalue_real")
+               + 1j * io.dataset_array(stab, "eigenvalue_imag"))
+        s_an = lam[np.argmax(lam.real)]
+        assert abs(abs(s_td.imag) - s_an.imag) / (2 * math.pi) <= 0.05, (sim, s_td, s_an)
+        assert abs(s_td.real - s_an.real) <= 0.02 * abs(s_an.real), (sim, s_td, s_an)
+        checked.append(sim)
+    assert "I" in checked, checked

@@ -220,15 +220,24 @@ def _start_poles(model, H, f_max_hz: float, rail_screen: float) -> np.ndarray:
     return np.nonzero(keep)[0]
 
 
+#: the completion's box inside the rigid-body cluster (:func:`analyse`): growth rates above
+#: this (1/s; the free wheelset's open-loop poles lie on Re s = 0, and an edge through them
+#: would make the count undefined) and frequencies above this (rad/s; the real axis, where the
+#: neutral and real rigid-body eigenvalues lie, stays outside)
+RIGID_BOX_SIGMA_MIN = 1.0e-2
+RIGID_BOX_OMEGA_MIN = 0.5
+
+
 def complete_search(model, H, dH, found, *, sigma_lo: float, sigma_hi: float,
-                    f_max_hz: float):
+                    f_max_hz: float, omega_range: tuple[float, float] | None = None):
     """The eigenvalues the search from the poles missed in the box sigma_lo < Re s < sigma_hi,
-    1.2 × the rigid-body cluster radius < Im s < 2π f_max (:func:`roots.complete_in_box`:
-    argument principle and subdivision), and what the check found: (added eigenvalues,
-    {box, count, found_by_search, added, evaluations}). Box edges that pass within 1e-6
-    relative of a found eigenvalue are moved off it."""
+    1.2 × the rigid-body cluster radius < Im s < 2π f_max (or ``omega_range``)
+    (:func:`roots.complete_in_box`: argument principle and subdivision), and what the check
+    found: (added eigenvalues, {box, count, found_by_search, added, evaluations}). Box edges
+    that pass within 1e-6 relative of a found eigenvalue are moved off it."""
     lo_w = 1.2 * model.cluster_radius if model.cluster_radius > 0 else 1e-3
-    box = [sigma_lo, sigma_hi, lo_w, 2.0 * math.pi * f_max_hz]
+    w_lo, w_hi = omega_range if omega_range is not None else (lo_w, 2.0 * math.pi * f_max_hz)
+    box = [sigma_lo, sigma_hi, w_lo, w_hi]
     found = np.asarray(found, dtype=complex)
     size = np.maximum(np.abs(found), 1.0)
     for k, part in ((0, "real"), (2, "imag"), (3, "imag")):
@@ -269,7 +278,9 @@ def analyse(system, states, dt: float, *, f_max_hz: float, rail_screen: float = 
     ``complete_above`` (1/s, None: skipped): the search from the poles is completed by the
     argument principle on the box complete_above < Re s < ``growth_bound``, above the rigid-body
     cluster and below f_max (:func:`complete_search`): every eigenvalue there is found, also one
-    no pole leads to."""
+    no pole leads to; and on the box max(complete_above, RIGID_BOX_SIGMA_MIN) < Re s <
+    ``growth_bound``, RIGID_BOX_OMEGA_MIN < Im s < 1.2 × the cluster radius, for the unstable
+    slow motions of the free wheelset (``info["completeness"]["rigid_box"]``)."""
     model = model or structure_model(system)
     elements = contact_elements(system, states, dt)
     H, dH = contact_law(system, elements)
@@ -284,6 +295,16 @@ def analyse(system, states, dt: float, *, f_max_hz: float, rail_screen: float = 
     if complete_above is not None:
         added, check = complete_search(model, H, dH, lam, sigma_lo=float(complete_above),
                                        sigma_hi=float(growth_bound), f_max_hz=f_max_hz)
+        if model.cluster_radius > 0:
+            # the unstable slow motions of the free wheelset inside the rigid-body cluster
+            # (Simulation I at the paper's resolution: 2.82 Hz, +7.70 1/s, which the search
+            # from the rigid poles missed and the time loop's drift showed)
+            added_r, check["rigid_box"] = complete_search(
+                model, H, dH, np.concatenate([lam, added]),
+                sigma_lo=max(float(complete_above), RIGID_BOX_SIGMA_MIN),
+                sigma_hi=float(growth_bound), f_max_hz=f_max_hz,
+                omega_range=(RIGID_BOX_OMEGA_MIN, 1.2 * model.cluster_radius))
+            added = np.concatenate([added, added_r])
         if added.size:
             lam = np.concatenate([lam, added])
             start_pole = np.concatenate([start_pole, np.full(added.size, -1)])
