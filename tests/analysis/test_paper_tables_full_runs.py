@@ -156,7 +156,7 @@ def test_equilibrium_drift_grows_at_the_analysis_rigid_eigenvalue(full_results):
     artifact: frequency within 0.05 Hz, growth rate within 2 % (measured on 2026-12-22:
     I 2.815 Hz, +7.702 1/s — which the search from the rigid poles had missed before the
     completion covered the rigid-body cluster —, II 2.45 Hz +7.78, VII 1.71 Hz +7.46 against
-    +7.51, VIII 3.75 Hz +6.99)."""
+    +7.51, VIII 3.75 Hz +6.99, II-norot 2.26 Hz +8.23; the R = 120 m runs stay at 1e-13 m)."""
     from railsqueal.analysis.pencil import matrix_pencil
 
     checked = []
