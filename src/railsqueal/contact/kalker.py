@@ -747,6 +747,14 @@ def _relax(KT0, a11, a22, g, i, j, jmin, jmax, cilo, cihi, w1, w2, th1, th2, tq1
 
 
 @numba.njit(cache=True)
+def _stop_floor(fp, tol):
+    """The fast step's stopping floor relative to max|q|: FAST_TOL_FLOOR·tol, never below the
+    round-off of the sums (_FLOOR_ROUNDING); the warm start's extrapolation threshold is
+    _EXT_OVER_FLOOR times it."""
+    return max(fp[FP_TOL_FLOOR] * tol, _FLOOR_ROUNDING)
+
+
+@numba.njit(cache=True)
 def _gs_fast(KT0, g, ilo, ihi, jlo, jhi, jmin, jmax, cilo, cihi, w1, w2, th1, th2, tq1, tq2,
              tu1, tu2, s1, s2, status, act, qp1, qp2, tol, maxit, work, fp):
     """Block Gauss–Seidel of :func:`_gs_transient` (same order, same local solve) on the
@@ -787,7 +795,7 @@ def _gs_fast(KT0, g, ilo, ihi, jlo, jhi, jmin, jmax, cilo, cihi, w1, w2, th1, th
             qmax0 = max(qmax0, abs(tq1[j, i]), abs(tq2[j, i]))
             inc0 = max(inc0, abs(tq1[j, i] - qp1[i, j]), abs(tq2[j, i] - qp2[i, j]))
     tol_inc = fp[FP_TOL_INC]
-    floor = max(fp[FP_TOL_FLOOR] * tol, _FLOOR_ROUNDING)
+    floor = _stop_floor(fp, tol)
     # changes below FAST_SKIP × the stopping bound are not applied (nor scattered), also in the
     # first sweep (the warm start is often exact to far better than tol in most elements)
     qref = max(qmax0, 1e-6 * gmax)
@@ -978,7 +986,7 @@ def _warm_start(st, tol):
     ilo = st.rows[0]
     ihi = st.rows[1]
     same_set, dext, qmax = _warm_scan(st, ilo, ihi)
-    use_ext = dext > _EXT_OVER_FLOOR * max(st.fastpar[FP_TOL_FLOOR] * tol, _FLOOR_ROUNDING) * qmax
+    use_ext = dext > _EXT_OVER_FLOOR * _stop_floor(st.fastpar, tol) * qmax
     order = int(st.fastpar[FP_EXTRAP])
     changed = False
     for i in range(n1):

@@ -213,9 +213,10 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
                 F2 = cpar[s, C_F2_FROZEN]
             elif model == MODEL_FASTSIM:
                 fs = fs0 if s == 0 else fs1
-                F1 = 0.0
-                F2 = 0.0
                 iters = 1.0
+                F3 = 0.0
+                aa = 0.0
+                bb = 0.0
                 if dtot > 0.0:
                     F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot)
                     sc = (F3 / cpar[s, C_ESTAR]) ** (1.0 / 3.0)
@@ -223,16 +224,13 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
                     bb = cpar[s, C_AB] * sc
                     if aa > cpar[s, C_A_MAX] or bb > cpar[s, C_B_MAX]:
                         return GRID_TOO_SMALL, k
-                    F1, F2, _, slipfrac = fastsim_transient_kernel(
-                        fs_table, cpar[s, C_NU], cpar[s, C_G], aa, bb, xi1, xi2, phi_sp, mu,
-                        F3, distance, fs_kind[0], fs_kind[1], *fs)
                 else:
-                    # separated: no traction; the memory restarts from a virgin contact
-                    F3 = 0.0
                     loss = 1.0
-                    fs[4][:, :, :] = 0.0  # p_old
-                    fs[6][:, :] = 0  # in_old
-                    fs[7][:] = 0.0  # aj_old
+                # separated (F3 = 0): the kernel returns no traction and clears its memory, so
+                # contact restarts from a virgin patch
+                F1, F2, _, slipfrac = fastsim_transient_kernel(
+                    fs_table, cpar[s, C_NU], cpar[s, C_G], aa, bb, xi1, xi2, phi_sp, mu, F3,
+                    distance, fs_kind[0], fs_kind[1], *fs)
             else:
                 if dtot > 0.0:
                     F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot)
