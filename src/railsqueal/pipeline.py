@@ -327,13 +327,15 @@ def run_simulate(
 
     dsim.run(run, checkpoint=checkpoint, log=log)
     structural = dsim.structural_cost_per_step(run)
+    audit = dsim.audit_cost_per_step(run)
     steps = run.n_steps
     rec = run.arrays["rec"]
     cost = {
         "cpu_s": run.cost["cpu_s"], "wall_s": run.cost["wall_s"],
         "cpu_per_step_ms": 1e3 * run.cost["cpu_s"] / steps,
         "structural_per_step_ms": 1e3 * structural,
-        "contact_per_step_ms": 1e3 * (run.cost["cpu_s"] / steps - structural),
+        "energy_audit_per_step_ms": 1e3 * audit,
+        "contact_per_step_ms": 1e3 * (run.cost["cpu_s"] / steps - structural - audit),
         "mean_sweeps_inner": float(rec[:, 0, -1].mean()),
         "mean_sweeps_outer": float(rec[:, 1, -1].mean()),
         "max_sweeps": float(rec[:, :, -1].max()),
@@ -348,7 +350,15 @@ def run_simulate(
              "convective_creepage": int(system.convective_creepage),
              "contact_model": run.options["contact_model"],
              "run_cost": json.dumps(cost, sort_keys=True)}
-    path = _write_stage("simulate", output, dsim.datasets(run), full, sim_id, inputs=inputs,
+    datasets = dsim.datasets(run)
+    balance = None
+    if run.arrays["rec_work"].shape[0] > 1:
+        from railsqueal.dynamics.energy import balance_summary
+
+        balance = balance_summary({k[len("energy/"):]: v[0] for k, v in datasets.items()
+                                   if k.startswith("energy/") and k != "energy/modal"})
+        attrs["energy_balance"] = json.dumps(balance, sort_keys=True)
+    path = _write_stage("simulate", output, datasets, full, sim_id, inputs=inputs,
                         attrs=attrs)
     ckpt.unlink(missing_ok=True)
     print(f"simulate {sim_id}: {steps} steps, CPU {cost['cpu_s']:.1f} s "
@@ -356,6 +366,15 @@ def run_simulate(
           f"structural {cost['structural_per_step_ms']:.3f}); tangential solver sweeps per "
           f"step: mean {cost['mean_sweeps_inner']:.2f} inner, {cost['mean_sweeps_outer']:.2f} "
           f"outer, max {cost['max_sweeps']:.0f}", file=log)
+    if balance is not None:
+        scale = ("the round-off floor (the structure stays at rest: contact work "
+                 f"{balance['contact_work_abs_J']:.1e} J)" if balance["at_rest"] else
+                 f"the contact work ({balance['contact_work_abs_J']:.3e} J)")
+        print(f"simulate {sim_id}: energy balance (docs/theory/dynamics.md): structure "
+              f"{balance['structure']:.1e}, Hertz {balance['hertz']:.1e}, coupling "
+              f"{balance['coupling']:.1e} of {scale}; total {balance['total']:.1e} of the "
+              f"rolling input ({balance['rolling_input_J']:.4g} J), of which the patches' "
+              f"transport (first order in dt) {balance['patch']:.1e}", file=log)
     return path
 
 

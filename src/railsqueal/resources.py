@@ -63,8 +63,10 @@ _TREAD_LENGTH = 0.130
 _SEMI_AXIS = 8.0e-3
 #: a dynamic patch the recorders keep per step: F1, F2, F3, μF3, |Ft|, ξ1, ξ2, spin, slip
 #: fraction, contact loss, sweeps (dynamics.loop.N_REC) per wheel; rigid motion (6); modal
-#: energy by family (5 families + 2 rails)
+#: energy by family (5 families + 2 rails); the energy audit (dynamics.loop.N_WORK, when
+#: dynamics.energy_audit)
 _REC_PER_STEP = 2 * 11 + 6 + 7
+_AUDIT_PER_STEP = 13
 #: wheel-load semi-axes of the elastic contact candidates: the candidate region (gap below
 #: 0.25 mm) is about 4 times the contact area, which is ~π e² elements (e per semi-axis)
 _ELASTIC_CANDIDATE_FACTOR = 4.0
@@ -261,7 +263,8 @@ def _simulate(cfg: Mapping) -> Estimate:
         n_patch = min(n_steps, int(round(float(d["patch_window_s"]) / dt)))
         n_patch //= int(d["patch_every_steps"])
     # the recorders, and their copies in the artifact's datasets (written once at the end)
-    rec = 2 * n_steps * (_REC_PER_STEP + 1) * _F8
+    per_step = _REC_PER_STEP + 1 + (_AUDIT_PER_STEP if d.get("energy_audit", True) else 0)
+    rec = 2 * n_steps * per_step * _F8
     modal = 2 * n_q * nw * _F8
     patch = 2 * max(n_patch, 1) * 2 * n1 * n2 * (2 * _F8 + 1 + _F8)
     # the non-steady Kalker state of both wheels: compact kernels over (2 n1 - 1)(2 n2 - 1)

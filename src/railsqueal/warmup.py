@@ -89,6 +89,7 @@ def _dynamics_loop() -> tuple[float, ...]:
     run = dsim.build_run(system, dt=5e-6, duration=2e-4, eq=eq, states=states,
                          options={"patch_window_s": 1e-4, "modal_window_s": 1e-4})
     code, _ = dsim._chunk(run, run.n_steps)
+    dsim.audit_cost_per_step(run, nsteps=1)  # the stage's cost split compiles it too
     return (float(code), float(run.arrays["rec"][-1, 0, 1]))
 
 

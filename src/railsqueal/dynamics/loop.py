@@ -41,7 +41,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from railsqueal.contact.fastsim import fastsim_transient_kernel
-from railsqueal.contact.kalker import OUT_F1, OUT_F2, OUT_ITER, OUT_SLIPFRAC, nonsteady_step
+from railsqueal.contact.kalker import OUT_F1, OUT_F2, OUT_ITER, OUT_MZ, OUT_SLIPFRAC, nonsteady_step
 
 # indices of the per-wheel scalar parameters (cpar[side, :])
 C_KH, C_DELTA, C_AA, C_AB, C_ESTAR, C_XI1, C_XI2, C_SPIN, C_MU, C_LIN_K, C_LIN_C11, \
@@ -52,6 +52,15 @@ R_F1, R_F2, R_F3, R_MUF3, R_FT, R_XI1, R_XI2, R_SPIN, R_SLIP, R_LOSS, R_ITER = r
 N_REC = 11
 REC_NAMES = ("F1", "F2", "F3", "traction_bound", "tangential_force", "xi1", "xi2", "spin",
              "slip_fraction", "contact_loss", "iterations")
+# energy audit columns (rec_work[step, :]; docs/theory/dynamics.md, "Energy balance"): the
+# state energies at the step and the works accumulated from the start (J)
+(W_E_STRUCT, W_U_HERTZ, W_U_PATCH, W_CONTACT, W_NORMAL, W_DAMP_MODAL, W_DAMP_BEDDING,
+ W_CIRCULATORY, W_CONVECTIVE, W_CREEP, W_INPUT, W_FRICTION, W_ROLL) = range(13)
+N_WORK = 13
+WORK_NAMES = ("structure_energy", "hertz_energy", "patch_energy", "contact_work",
+              "normal_contact_work", "modal_damping", "bedding_damping", "circulatory_work",
+              "convective_work", "creep_work", "rolling_input", "friction_dissipation",
+              "rigid_slip_work")
 # contact models
 MODEL_KALKER, MODEL_LINEAR, MODEL_FROZEN, MODEL_FASTSIM = 0, 1, 2, 3
 # exit codes of run_chunk
@@ -63,6 +72,76 @@ OK, SOLVER_NOT_CONVERGED, GRID_TOO_SMALL, NON_FINITE = 0, 1, 2, 3
 #: and the cross-order terms (B, ΩE: frame rotation, V/R ≤ 0.1 rad/s) in CSR, explicit
 WheelStep = namedtuple("WheelStep", ["ptr", "idx", "off", "P", "LK", "L", "cx_ptr", "cx_col",
                                      "cx_val", "kx_ptr", "kx_col", "kx_val"])
+
+#: the energy audit's operators: the symmetric part C_s of the velocity matrix and the
+#: symmetric and skew parts K_s, K_a of the stiffness, of the wheelset (C_s in CSR, K_s and K_a
+#: dense, K_a of shape (0, 0) when the stiffness is symmetric) and of one
+#: rail (both rails share them) as dense |k| blocks flattened like the rail's step matrices
+#: (r*, offsets of :func:`rail_step_blocks`); ``fbar`` (2, 3) the start's contact forces F1,
+#: F2, F3 per wheel (contact frame); work arrays: the step's force increments ``dfc`` (2, 3),
+#: K_s y and K_a y of the wheelset (nw) and the rails (2, nr), y of the wheelset (nw)
+EnergyAudit = namedtuple("EnergyAudit", [
+    "wc_ptr", "wc_col", "wc_val", "wks", "wka", "rc", "rks", "rka", "fbar", "dfc", "ksy_w",
+    "kay_w", "ksy_r", "kay_r", "y_w"])
+
+
+@numba.njit(cache=True, fastmath=True)
+def _dense_apply(M, x, xbar, y, out):
+    """out = M (x − x̄), with ``y`` a work array for x − x̄ (contiguous rows: vectorised)."""
+    n = x.size
+    for j in range(n):
+        y[j] = x[j] - xbar[j]
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += M[i, j] * y[j]
+        out[i] = acc
+
+
+@numba.njit(cache=True, fastmath=True)
+def _csr_mid_quad(ptr, col, val, a, b):
+    """v̄ᵀ M v̄ with v̄ = (a + b)/2, M in CSR."""
+    tot = 0.0
+    for i in range(ptr.size - 1):
+        acc = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = col[k]
+            acc += val[k] * (a[j] + b[j])
+        tot += (a[i] + b[i]) * acc
+    return 0.25 * tot
+
+
+@numba.njit(cache=True, fastmath=True)
+def _block_audit(bptr, boff, Cs, Ks, Ka, p, p_bar, vp, vp_old, ksy, kay, work):
+    """Rail of dense |k| blocks: K_s y and K_a y (y = p − p̄) into ``ksy``, ``kay``; returns
+    v̄ᵀ C_s v̄ and v̄ᵀ K_a y with v̄ = (vp + vp_old)/2. ``work`` (≥ 2 nr): y, v̄."""
+    nr = p.size
+    for i in range(nr):
+        work[i] = p[i] - p_bar[i]
+        work[nr + i] = 0.5 * (vp[i] + vp_old[i])
+    dis = 0.0
+    circ = 0.0
+    for b in range(bptr.size - 1):
+        i0 = bptr[b]
+        n = bptr[b + 1] - i0
+        o = boff[b]
+        u0 = numba.uint64(i0)
+        u1 = numba.uint64(nr + i0)
+        for i in range(n):
+            r = numba.uint64(o + i * n)
+            a_s = 0.0
+            a_a = 0.0
+            a_c = 0.0
+            for j in range(numba.uint64(n)):
+                a_s += Ks[r + j] * work[u0 + j]
+                a_a += Ka[r + j] * work[u0 + j]
+                a_c += Cs[r + j] * work[u1 + j]
+            ksy[i0 + i] = a_s
+            kay[i0 + i] = a_a
+            vb = work[nr + i0 + i]
+            dis += vb * a_c
+            circ += vb * a_a
+    return dis, circ
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -161,7 +240,7 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
               q, vq, vq_old, p, vp, vp_old, fc, work_w, work_g, work_v, work_r,
               rec, rec_q, rec_q_k0, rec_rigid, rigid_map, rec_energy, fam, omega2_w, omega2_r,
               q_bar, p_bar, patch_k0, patch_every, patch_n, pq, pstat, pp, fs_table, fs_kind,
-              fs0, fs1):
+              fs0, fs1, aud, rec_work):
     """Advance steps k0 … k1−1 (step k records the state at t_k, then advances to t_{k+1}).
 
     ``fs_table``, ``fs_kind`` (pressure kind, extrapolation), ``fs0``/``fs1``: the transient
@@ -171,11 +250,21 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
     ``ref[side]``: reference wheel displacement (0:3), rail displacement (3:6) and relative
     velocity (6:9) at equilibrium. Returns (exit code, step reached). Exit codes: OK,
     SOLVER_NOT_CONVERGED, GRID_TOO_SMALL, NON_FINITE (state left at the last good step).
+
+    ``aud`` (:data:`EnergyAudit`) and ``rec_work`` (n_steps, N_WORK): the energy audit, filled
+    when ``rec_work`` has rows (docs/theory/dynamics.md, "Energy balance").
     """
     nw = q.size
     nr = p.shape[1]
     distance = speed * dt
+    audit = rec_work.shape[0] > 0
     for k in range(k0, k1):
+        u_hertz = 0.0
+        u_patch = 0.0
+        w_creep = 0.0
+        w_input = 0.0
+        w_roll = 0.0
+        w_fric = 0.0
         for s in range(2):
             st = st0 if s == 0 else st1
             # velocities predicted at t_k (second-order extrapolation of the half steps)
@@ -250,6 +339,44 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
                     return GRID_TOO_SMALL, k
             if not (math.isfinite(F1) and math.isfinite(F2) and math.isfinite(F3)):
                 return NON_FINITE, k
+            if audit:
+                xb1 = cpar[s, C_XI1]
+                xb2 = cpar[s, C_XI2]
+                fb1 = aud.fbar[s, 0]
+                fb2 = aud.fbar[s, 1]
+                aud.dfc[s, 0] = F1 - fb1
+                aud.dfc[s, 1] = F2 - fb2
+                aud.dfc[s, 2] = F3 - aud.fbar[s, 2]
+                delta = cpar[s, C_DELTA]
+                if model == MODEL_LINEAR:
+                    u_hertz += 0.5 * cpar[s, C_LIN_K] * ddelta * ddelta
+                else:
+                    # Hertz's potential (2/5) K_H δ^(5/2) about the start, less the start
+                    # force's work
+                    dpos = dtot if dtot > 0.0 else 0.0
+                    u_hertz += (0.4 * cpar[s, C_KH] * (dpos * dpos * math.sqrt(dpos)
+                                                       - delta * delta * math.sqrt(delta))
+                                - cpar[s, C_KH] * delta * math.sqrt(delta) * ddelta)
+                w_creep += distance * ((F1 - fb1) * (xi1 - xb1) + (F2 - fb2) * (xi2 - xb2))
+                if model == MODEL_KALKER:
+                    mz = st.out[OUT_MZ]
+                    dA = st.fpar[0] * st.fpar[1]
+                    fr = 0.0
+                    ue = 0.0
+                    for i in range(st.rows[0], st.rows[1]):
+                        for j in range(st.jlo[i], st.jhi[i]):
+                            fr += st.q1[i, j] * st.s1[i, j] + st.q2[i, j] * st.s2[i, j]
+                            ue += st.q1[i, j] * st.u1[i, j] + st.q2[i, j] * st.u2[i, j]
+                    w_fric -= dA * distance * fr
+                    u_patch += 0.5 * dA * ue
+                    w_roll -= distance * (F1 * xi1 + F2 * xi2 + phi_sp * mz)
+                    w_input -= distance * (F1 * xb1 + F2 * xb2 + fb1 * (xi1 - xb1)
+                                           + fb2 * (xi2 - xb2) + phi_sp * mz)
+                else:
+                    w_fric = math.nan
+                    u_patch = math.nan
+                    w_roll = math.nan
+                    w_input = math.nan
             rec[k, s, R_F1] = F1
             rec[k, s, R_F2] = F2
             rec[k, s, R_F3] = F3
@@ -327,12 +454,106 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
                 for i in range(nr):
                     vp[s, i] = vp_old[s, i]
             return NON_FINITE, k
+        if audit:
+            _audit_works(k, dt, speed, spin, aud, rec_work, q, vq, vq_old, p, vp, vp_old,
+                         q_bar, p_bar, phi_w, dphi_w, th_r, dth_r, frame, bptr, boff, work_r)
         for i in range(nw):
             q[i] += dt * vq[i]
         for s in range(2):
             for i in range(nr):
                 p[s, i] += dt * vp[s, i]
+        if audit:
+            # E_{k+1/2} = ½|v_{k+1/2}|² + ½ y_{k+1}ᵀ K_s y_k (the scheme's discrete energy)
+            e = 0.0
+            for i in range(nw):
+                e += 0.5 * (vq[i] * vq[i] + (q[i] - q_bar[i]) * aud.ksy_w[i])
+            for s in range(2):
+                for i in range(nr):
+                    e += 0.5 * (vp[s, i] * vp[s, i] + (p[s, i] - p_bar[s, i]) * aud.ksy_r[s, i])
+            rec_work[k, W_E_STRUCT] = e
+            rec_work[k, W_U_HERTZ] = u_hertz
+            rec_work[k, W_U_PATCH] = u_patch
+            prev = k - 1 if k > 0 else k
+            z = 1.0 if k > 0 else 0.0
+            rec_work[k, W_CREEP] = z * rec_work[prev, W_CREEP] + w_creep
+            rec_work[k, W_INPUT] = z * rec_work[prev, W_INPUT] + w_input
+            rec_work[k, W_FRICTION] = z * rec_work[prev, W_FRICTION] + w_fric
+            rec_work[k, W_ROLL] = z * rec_work[prev, W_ROLL] + w_roll
     return OK, k1
+
+
+@numba.njit(cache=True, fastmath=True)
+def _audit_works(k, dt, speed, spin, aud, rec_work, q, vq, vq_old, p, vp, vp_old, q_bar, p_bar,
+                 phi_w, dphi_w, th_r, dth_r, frame, bptr, boff, work_r):
+    """The step's structural works (x at t_k, v at k ± ½, v̄ their mean), accumulated into
+    rec_work[k]: contact work dFᵀ(Φ v̄ − θ v̄_r) Δt and its normal part, the dissipation
+    Δt v̄ᵀ C_s v̄ of the wheelset and the rails, the circulatory work Δt v̄ᵀ K_a y and the
+    convective work of the tangential force increments; K_s y_k into aud.ksy_* for the energy."""
+    nw = q.size
+    nr = p.shape[1]
+    _dense_apply(aud.wks, q, q_bar, aud.y_w, aud.ksy_w)
+    d_modal = dt * _csr_mid_quad(aud.wc_ptr, aud.wc_col, aud.wc_val, vq, vq_old)
+    w_circ = 0.0
+    if aud.wka.shape[0] > 0:
+        _dense_apply(aud.wka, q, q_bar, aud.y_w, aud.kay_w)
+        for i in range(nw):
+            w_circ += 0.5 * (vq[i] + vq_old[i]) * aud.kay_w[i]
+    d_bed = 0.0
+    for s in range(2):
+        dis, circ = _block_audit(bptr, boff, aud.rc, aud.rks, aud.rka, p[s], p_bar[s], vp[s],
+                                 vp_old[s], aud.ksy_r[s], aud.kay_r[s], work_r)
+        d_bed += dt * dis
+        w_circ += circ
+    w_circ *= dt
+    w_c = 0.0
+    w_n = 0.0
+    w_conv = 0.0
+    for s in range(2):
+        # relative modal velocity Φ v̄ − θ v̄_r and the convective velocity Ω Φ,θ y + V θ,x y_r
+        u0 = 0.0
+        u1 = 0.0
+        u2 = 0.0
+        c0 = 0.0
+        c1 = 0.0
+        c2 = 0.0
+        for i in range(nw):
+            vb = 0.5 * (vq[i] + vq_old[i])
+            y = q[i] - q_bar[i]
+            u0 += phi_w[s, 0, i] * vb
+            u1 += phi_w[s, 1, i] * vb
+            u2 += phi_w[s, 2, i] * vb
+            c0 += spin * dphi_w[s, 0, i] * y
+            c1 += spin * dphi_w[s, 1, i] * y
+            c2 += spin * dphi_w[s, 2, i] * y
+        for i in range(nr):
+            vb = 0.5 * (vp[s, i] + vp_old[s, i])
+            y = p[s, i] - p_bar[s, i]
+            u0 -= th_r[s, 0, i] * vb
+            u1 -= th_r[s, 1, i] * vb
+            u2 -= th_r[s, 2, i] * vb
+            c0 += speed * dth_r[s, 0, i] * y
+            c1 += speed * dth_r[s, 1, i] * y
+            c2 += speed * dth_r[s, 2, i] * y
+        a = (aud.dfc[s, 0] * frame[s, 0, 0] + aud.dfc[s, 1] * frame[s, 1, 0]
+             + aud.dfc[s, 2] * frame[s, 2, 0])
+        b = (aud.dfc[s, 0] * frame[s, 0, 1] + aud.dfc[s, 1] * frame[s, 1, 1]
+             + aud.dfc[s, 2] * frame[s, 2, 1])
+        c = (aud.dfc[s, 0] * frame[s, 0, 2] + aud.dfc[s, 1] * frame[s, 1, 2]
+             + aud.dfc[s, 2] * frame[s, 2, 2])
+        w_c += a * u0 + b * u1 + c * u2
+        w_n += aud.dfc[s, 2] * (frame[s, 2, 0] * u0 + frame[s, 2, 1] * u1 + frame[s, 2, 2] * u2)
+        at = a - aud.dfc[s, 2] * frame[s, 2, 0]
+        bt = b - aud.dfc[s, 2] * frame[s, 2, 1]
+        ct = c - aud.dfc[s, 2] * frame[s, 2, 2]
+        w_conv += at * c0 + bt * c1 + ct * c2
+    prev = k - 1 if k > 0 else k
+    z = 1.0 if k > 0 else 0.0
+    rec_work[k, W_CONTACT] = z * rec_work[prev, W_CONTACT] + dt * w_c
+    rec_work[k, W_NORMAL] = z * rec_work[prev, W_NORMAL] + dt * w_n
+    rec_work[k, W_DAMP_MODAL] = z * rec_work[prev, W_DAMP_MODAL] + d_modal
+    rec_work[k, W_DAMP_BEDDING] = z * rec_work[prev, W_DAMP_BEDDING] + d_bed
+    rec_work[k, W_CIRCULATORY] = z * rec_work[prev, W_CIRCULATORY] + w_circ
+    rec_work[k, W_CONVECTIVE] = z * rec_work[prev, W_CONVECTIVE] + dt * w_conv
 
 
 @numba.njit(cache=True)
@@ -350,6 +571,16 @@ def structural_only(nsteps, dt, wstep, cw, LPhi, bptr, boff, Pr, LKr, Lth, q, vq
             _rail_update(bptr, boff, Pr, LKr, Lth[s], fc[s], p[s], vp[s], work_r)
             for i in range(p.shape[1]):
                 p[s, i] += dt * vp[s, i]
+
+
+@numba.njit(cache=True)
+def audit_only(nsteps, dt, speed, spin, aud, rec_work, q, vq, vq_old, p, vp, vp_old, q_bar,
+               p_bar, phi_w, dphi_w, th_r, dth_r, frame, bptr, boff, work_r):
+    """The energy audit's structural part alone (for the per-step cost split; ``rec_work``
+    of two rows, written at row 1)."""
+    for _ in range(nsteps):
+        _audit_works(1, dt, speed, spin, aud, rec_work, q, vq, vq_old, p, vp, vp_old, q_bar,
+                     p_bar, phi_w, dphi_w, th_r, dth_r, frame, bptr, boff, work_r)
 
 
 def step_matrices(C: np.ndarray, K: np.ndarray, dt: float):

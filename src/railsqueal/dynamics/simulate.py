@@ -17,6 +17,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 
 from railsqueal.contact.creep_coefficients import creep_coefficients
 from railsqueal.contact.kalker import make_state
@@ -160,6 +161,26 @@ def apply_start_impulse(run: Run, impulse: float, wheel: str, direction: str) ->
     dv = c.phi_w.T @ (impulse * c.frame[axis])
     run.arrays["vq"] += dv
     run.arrays["vq_old"] += dv
+    # the energy audit's start: E_{-1/2} = ½|v_{-1/2}|² (the positions are at equilibrium) and
+    # the Hertz energy at t_{-1} = −Δt, where the approach was Δt n·Φ v_{-1/2} (rails at rest)
+    cp = run.arrays["cpar"]
+    u_m1 = 0.0
+    for s, cs in enumerate(run.system.contacts):
+        dd = run.dt * float(cs.frame[2] @ (cs.phi_w @ dv))
+        u_m1 += hertz_perturbation_energy(cp[s, L.C_KH], cp[s, L.C_DELTA], dd, cp[s, L.C_LIN_K]
+                                          if run.model == L.MODEL_LINEAR else None)
+    e = run.options["energy_start"]
+    run.options["energy_start"] = (0.5 * float(dv @ dv), e[1], u_m1)
+
+
+def hertz_perturbation_energy(K_H: float, delta_bar: float, ddelta: float,
+                              k_linear: float | None = None) -> float:
+    """Hertz's potential (2/5) K_H δ^(5/2) at δ = δ̄ + Δδ less its value and the start force's
+    work at δ̄ (the loop's ``hertz_energy``); ½ k Δδ² for the linearised contact."""
+    if k_linear is not None:
+        return 0.5 * k_linear * ddelta**2
+    d = max(delta_bar + ddelta, 0.0)
+    return 0.4 * K_H * (d**2.5 - delta_bar**2.5) - K_H * delta_bar**1.5 * ddelta
 
 
 def _solver_settings(options) -> tuple[float, int]:
@@ -227,7 +248,7 @@ def build_run(system: CoupledSystem, *, dt: float, duration: float, options: dic
         q=eq.q_bar.copy(), vq=np.zeros(nw), vq_old=np.zeros(nw), p=eq.p_bar.copy(),
         vp=np.zeros((2, nr)), vp_old=np.zeros((2, nr)), fc=np.zeros((2, 3)),
         work_w=np.zeros(nw), work_g=np.zeros(nw), work_v=np.zeros(3 * nw),
-        work_r=np.zeros(max(nr, 2 * maxb)),
+        work_r=np.zeros(max(2 * nr, 2 * maxb)),
         rec=np.zeros((n_steps, 2, L.N_REC)), rec_q=np.zeros((n_q, nw)),
         rec_rigid=np.zeros((n_steps, 6)), rigid_map=_rigid_map(system),
         rec_energy=np.zeros((n_steps, len(WHEEL_FAMILIES) + 2)),
@@ -237,15 +258,56 @@ def build_run(system: CoupledSystem, *, dt: float, duration: float, options: dic
         pstat=np.zeros((max(patch_n, 1), 2, n1, n2), dtype=np.int8),
         pp=np.zeros((max(patch_n, 1), 2, n1, n2)),
     )
+    audit_on = bool(options.get("energy_audit", True))
+    # the tangential states' elastic energy ½ ∫ q·u dA at the start (after their start-up)
+    u_patch0 = sum(0.5 * c.grid.dx * c.grid.dy * float(np.sum(st.q1 * st.u1 + st.q2 * st.u2))
+                   for c, st in zip(system.contacts, states, strict=True))
+    arr["aud"] = energy_audit_operators(system, forces)
+    arr["rec_work"] = np.zeros((n_steps if audit_on else 0, L.N_WORK))
     opts = dict(options, contact_model=model_name, tol=tol, maxit=maxit,
                 rec_q_k0=n_steps - n_q, patch_k0=n_steps - patch_n * patch_every,
-                patch_every=patch_every, patch_n=patch_n, omega_max=omega_max)
+                patch_every=patch_every, patch_n=patch_n, omega_max=omega_max,
+                energy_start=(0.0, u_patch0 if model == L.MODEL_KALKER else float("nan"), 0.0))
     if fastsim is None:
         fastsim = fastsim_states(system)
     arr["fs_table"] = fastsim[0].table
     arr["fs_kind"] = np.array([fastsim[0].pressure_kind, fastsim[0].extrapolate], dtype=np.int64)
     return Run(system=system, options=opts, dt=dt, n_steps=n_steps, model=model, eq=eq,
                arrays=arr, states=list(states), fastsim=list(fastsim))
+
+
+def _csr_parts(M) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """CSR triplet (int64 pointers and columns, float values) of M without explicit zeros."""
+    M = sp.csr_matrix(M)
+    M.eliminate_zeros()
+    return M.indptr.astype(np.int64), M.indices.astype(np.int64), M.data.astype(float)
+
+
+def energy_audit_operators(system: CoupledSystem, forces: np.ndarray) -> L.EnergyAudit:
+    """The energy audit's operators: the symmetric part of the velocity matrices (the
+    dissipative part; the skew part, gyroscopic and moving-frame, does no work) and the
+    symmetric (potential) and skew (circulatory) parts of the stiffness matrices of the
+    wheelset (C_s in CSR, K_s and K_a dense) and the rails (dense |k| blocks), with the
+    start's contact forces ``forces`` (2, 3)."""
+    Cw, Kw = np.asarray(system.C_w, dtype=float), np.asarray(system.K_w, dtype=float)
+    parts = list(_csr_parts(0.5 * (Cw + Cw.T)))
+    Ka = 0.5 * (Kw - Kw.T)
+    parts += [np.ascontiguousarray(0.5 * (Kw + Kw.T)),
+              np.ascontiguousarray(Ka) if np.any(Ka != 0.0) else np.zeros((0, 0))]
+    Cr, Kr = system.C_r.tocsr(), system.K_r.tocsr()
+    bp = system.block_ptr
+    blocks = ([], [], [])
+    for b in range(bp.size - 1):
+        sl = slice(int(bp[b]), int(bp[b + 1]))
+        Cb, Kb = Cr[sl, sl].toarray(), Kr[sl, sl].toarray()
+        parts_b = (0.5 * (Cb + Cb.T), 0.5 * (Kb + Kb.T), 0.5 * (Kb - Kb.T))
+        for lst, M in zip(blocks, parts_b, strict=True):
+            lst.append(M.ravel())
+    nw, nr = system.nw, system.nr
+    return L.EnergyAudit(*parts, *(np.concatenate(lst) for lst in blocks),
+                         fbar=np.asarray(forces, dtype=float).copy(), dfc=np.zeros((2, 3)),
+                         ksy_w=np.zeros(nw), kay_w=np.zeros(nw), ksy_r=np.zeros((2, nr)),
+                         kay_r=np.zeros((2, nr)), y_w=np.zeros(nw))
 
 
 def _chunk(run: Run, k1: int) -> tuple[int, int]:
@@ -262,7 +324,7 @@ def _chunk(run: Run, k1: int) -> tuple[int, int]:
         a["fam"], a["omega2_w"], a["omega2_r"], a["q_bar"], a["p_bar"],
         o["patch_k0"], o["patch_every"], o["patch_n"], a["pq"], a["pstat"], a["pp"],
         a["fs_table"], a["fs_kind"], run.fastsim[0].kernel_args(),
-        run.fastsim[1].kernel_args())
+        run.fastsim[1].kernel_args(), a["aud"], a["rec_work"])
 
 
 def run(run: Run, *, checkpoint=None, log=None) -> Run:
@@ -332,13 +394,61 @@ def structural_cost_per_step(run: Run, nsteps: int = 2000) -> float:
     return (time.process_time() - t0) / nsteps
 
 
+#: the energy audit's datasets (docs/theory/dynamics.md, "Energy balance"); energies at the
+#: step, works accumulated over the steps so far
+WORK_DESCRIPTIONS = {
+    "structure_energy": "E_{k+1/2} = |v_{k+1/2}|^2/2 + y_{k+1}.K_s y_k/2 of wheelset and both "
+                        "rails about the equilibrium (y = x - x_bar; the scheme's discrete "
+                        "energy)",
+    "hertz_energy": "Hertz potential (2/5) K_H delta^(5/2) of both wheels about the start, less "
+                    "the start force's work, at t_k",
+    "patch_energy": "elastic energy of the tangential deformation, sum over both patches of "
+                    "q.u dA / 2 (u = A q), at t_k (NaN unless contact_model is kalker)",
+    "contact_work": "work of the contact force increments F - F_bar on the structure, "
+                    "sum dt dF.(Phi v_bar - theta v_bar_rail), accumulated",
+    "normal_contact_work": "its normal part (dF3 along x3), accumulated",
+    "modal_damping": "wheelset dissipation dt v_bar.C_s v_bar (C_s: symmetric part of the "
+                     "velocity matrix), accumulated",
+    "bedding_damping": "the rails' dissipation dt v_bar.C_s v_bar (bedding), accumulated",
+    "circulatory_work": "dt v_bar.K_a y (K_a: skew part of the stiffness), accumulated",
+    "convective_work": "dt (dF1 x1 + dF2 x2).(Omega Phi_theta y + V theta_x y_rail): the "
+                       "tangential force increments on the convective velocity, accumulated",
+    "creep_work": "V dt (dF1 dxi1 + dF2 dxi2): the force increments on the creepage "
+                  "increments, accumulated",
+    "rolling_input": "-V dt (F.xi_bar + F_bar.dxi + phi Mz): the rolling's work on both patches "
+                     "less creep_work, accumulated (NaN unless kalker)",
+    "friction_dissipation": "-dA sum q.s over both patches per step (s: slip distance), "
+                            "accumulated (NaN unless kalker)",
+    "rigid_slip_work": "-V dt (F1 xi1 + F2 xi2 + phi Mz), both patches, accumulated "
+                       "(NaN unless kalker)",
+}
+
+def audit_cost_per_step(run: Run, nsteps: int = 2000) -> float:
+    """CPU seconds per step of the energy audit's structural part (0 when it is off)."""
+    a = run.arrays
+    if a["rec_work"].shape[0] == 0:
+        return 0.0
+    s = run.system
+    aud = a["aud"]
+    aud = aud._replace(**{f: getattr(aud, f).copy() for f in ("dfc", "ksy_w", "kay_w",
+                                                                 "ksy_r", "kay_r", "y_w")})
+    args = (run.dt, s.speed, s.spin, aud, np.zeros((2, L.N_WORK)), a["q"], a["vq"],
+            a["vq_old"], a["p"], a["vp"], a["vp_old"], a["q_bar"], a["p_bar"], a["phi_w"],
+            a["dphi_w"], a["th_r"], a["dth_r"], a["frame"], a["bptr"], a["boff"],
+            a["work_r"].copy())
+    L.audit_only(10, *args)
+    t0 = time.process_time()
+    L.audit_only(nsteps, *args)
+    return (time.process_time() - t0) / nsteps
+
+
 #: arrays of a FastsimTransientState that carry its memory and outputs (checkpointed)
 FASTSIM_STATE = ("p_old", "xr_old", "in_old", "aj_old", "pressure", "xr", "weight", "traction",
                  "slip", "status", "row_p", "row_x", "row_in", "work")
 
 #: arrays of the run state saved in a checkpoint (besides both tangential states)
 STATE_KEYS = ("q", "vq", "vq_old", "p", "vp", "vp_old", "fc", "rec", "rec_q", "rec_rigid",
-              "rec_energy", "pq", "pstat", "pp")
+              "rec_energy", "rec_work", "pq", "pstat", "pp")
 
 
 def state_arrays(run: Run) -> dict:
@@ -427,6 +537,16 @@ def datasets(run: Run) -> dict:
     out["energy/modal"] = (a["rec_energy"], "J/kg-modal",
                            "modal energy 0.5(v^2 + w^2 dq^2) about the start, families: "
                            + ", ".join(WHEEL_FAMILIES) + ", rail inner, rail outer")
+    if a["rec_work"].shape[0]:
+        for j, name in enumerate(L.WORK_NAMES):
+            out[f"energy/{name}"] = (a["rec_work"][:, j].copy(), "J", WORK_DESCRIPTIONS[name])
+        e0, up0, uh0 = run.options["energy_start"]
+        out["energy/structure_energy_start"] = (np.array(e0), "J",
+                                                "structure_energy before the first step")
+        out["energy/patch_energy_start"] = (np.array(up0), "J",
+                                            "patch_energy of the tangential start-up state")
+        out["energy/hertz_energy_before_start"] = (np.array(uh0), "J",
+                                                   "hertz_energy at t = -dt")
     k0 = run.options["rec_q_k0"]
     out["modal/time_s"] = (t[k0:], "s", "times of the recorded wheelset modal coordinates")
     out["modal/wheelset_q"] = (a["rec_q"], "kg^0.5 m", "wheelset modal coordinates")
