@@ -276,7 +276,8 @@ def _coupled_system(cfg: Mapping, sim_id: str, wheelset, rail, curving):
     options = {**full["contact"], **full["dynamics"],
                "rotating": bool(sim.get("rotating_wheelset", True)),
                "convective_creepage": bool(sim.get("convective_creepage", True)),
-               "vehicle_wheelset_mass_kg": vehicle.wheelset_mass}
+               "vehicle_wheelset_mass_kg": vehicle.wheelset_mass,
+               "rail_frequency_margin": float(full["track"]["frequency_margin"])}
     system = assemble(ws.datasets, rl.datasets, cv.datasets, sim=sim, options=options,
                       materials=full["materials"]["steel"], geometry=full["geometry"],
                       rail_height=Outline60E1().height)
@@ -343,6 +344,10 @@ def run_simulate(
         "grid_inner": [system.contacts[0].grid.n1, system.contacts[0].grid.n2],
         "grid_outer": [system.contacts[1].grid.n1, system.contacts[1].grid.n2],
         "omega_max_rad_s": run.options["omega_max"],
+        "quasi_static_modes": [int(system.info.get("n_quasi_static_wheelset", 0)),
+                               int(system.info.get("n_quasi_static_rail", 0))],
+        "residual_outer_iterations_mean": float(run.arrays["res_stats"][0]) / steps,
+        "residual_outer_iterations_max": float(run.arrays["res_stats"][1]),
     }
     attrs = {"simulation": sim_id, "time_step_s": run.dt, "speed_m_s": system.speed,
              "angular_velocity_rad_s": system.spin, "friction": system.friction,
@@ -366,11 +371,17 @@ def run_simulate(
           f"structural {cost['structural_per_step_ms']:.3f}); tangential solver sweeps per "
           f"step: mean {cost['mean_sweeps_inner']:.2f} inner, {cost['mean_sweeps_outer']:.2f} "
           f"outer, max {cost['max_sweeps']:.0f}", file=log)
+    if cost["quasi_static_modes"][0] + cost["quasi_static_modes"][1]:
+        print(f"simulate {sim_id}: residual flexibility of {cost['quasi_static_modes'][0]} "
+              f"wheelset and {cost['quasi_static_modes'][1]} rail modes above "
+              f"dynamics.dynamic_f_max_hz; contact solves per step: "
+              f"{cost['residual_outer_iterations_mean']:.2f} mean, "
+              f"{cost['residual_outer_iterations_max']:.0f} max", file=log)
     if balance is not None:
         scale = ("the round-off floor (the structure stays at rest: contact work "
                  f"{balance['contact_work_abs_J']:.1e} J)" if balance["at_rest"] else
                  f"the contact work ({balance['contact_work_abs_J']:.3e} J)")
-        print(f"simulate {sim_id}: energy balance (docs/theory/dynamics.md): structure "
+        print(f"simulate {sim_id}: energy balance (docs/theory/dynamics.md §8): structure "
               f"{balance['structure']:.1e}, Hertz {balance['hertz']:.1e}, coupling "
               f"{balance['coupling']:.1e} of {scale}; total {balance['total']:.1e} of the "
               f"rolling input ({balance['rolling_input_J']:.4g} J), of which the patches' "
@@ -488,6 +499,8 @@ def run_stability(cfg: Mapping, sim_id: str, output: str | Path, *, wheelset: st
     res, cpu = stage.run_analysis(system, states, dt, opts,
                                   float(full["discretisation"]["f_max_hz"]))
     labels = stage.wheel_mode_labels(ws_datasets)
+    if "dynamic_wheelset_modes" in system.info:  # modes taken quasi-statically
+        labels = [labels[int(i)] for i in system.info["dynamic_wheelset_modes"]]
     raw = stage.datasets(res, labels)
     raw["contact/start_forces"] = (forces, "N", "[inner, outer] × (F1, F2, F3) of the "
                                    "stationary contact states linearised about")

@@ -28,7 +28,8 @@ def build_system(workdir, sim_id="I", curving_overrides=None, sim_overrides=None
     opts = {**full["contact"], **full["dynamics"],
             "rotating": bool(sim.get("rotating_wheelset", True)),
             "convective_creepage": bool(sim.get("convective_creepage", True)),
-            "vehicle_wheelset_mass_kg": veh.wheelset_mass, **overrides}
+            "vehicle_wheelset_mass_kg": veh.wheelset_mass,
+            "rail_frequency_margin": float(full["track"]["frequency_margin"]), **overrides}
     datasets = {k: copy.deepcopy(v) for k, v in cv.datasets.items()}
     datasets.update(curving_overrides or {})
     system = assemble(ws.datasets, rl.datasets, datasets, sim=sim, options=opts,

@@ -90,6 +90,17 @@ def _modal_shares(sim, t_start: float, freqs: np.ndarray, window: str) -> dict:
         if 1 <= k < power.shape[0] - 1:
             e = power[k - 1:k + 2].sum(axis=0)
             shares[i] = e / e.sum() if e.sum() > 0 else np.nan
+    src = getattr(sim, "datasets", sim)
+    if "modal/wheelset_mode_index" in src and "modal/wheelset_modes_in_basis" in src:
+        # the dynamic modes' columns in the modes artifact's basis (dynamics.dynamic_f_max_hz:
+        # the quasi-static ones have no dynamic coordinate and get share 0)
+        idx = dataset_array(sim, "modal/wheelset_mode_index").astype(np.int64)
+        n_basis = int(dataset_array(sim, "modal/wheelset_modes_in_basis"))
+        if n_basis != q.shape[1]:
+            full = np.where(np.isfinite(shares).all(axis=1, keepdims=True), 0.0, np.nan)
+            full = np.repeat(full, n_basis, axis=1)
+            full[:, idx] = shares
+            shares = full
     return {
         "inner/F2/peaks/modal_energy_share": (shares, "1", "share of each wheelset mode in "
                                               "the modal kinetic energy at each inner F2 peak"),

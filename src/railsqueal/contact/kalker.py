@@ -867,6 +867,40 @@ def _collect(KT0, a11, a22, g, ilo, ihi, jlo, jhi, w1, w2, th1, th2, tq1, tq2, t
 
 
 @numba.njit(cache=True)
+def _shifted_kernel(st, n1, n2, distance):
+    """The kernel of the shifted observation points (and its transpose) for ``distance``."""
+    if distance != st.fpar[_SHIFT]:
+        fill_tangential_kernel(n1, n2, st.fpar[_DX], st.fpar[_DY], st.fpar[_G], st.fpar[_NU],
+                               distance, st.Ks)
+        st.fpar[_SHIFT] = distance
+    if st.tpar[0] != st.fpar[_SHIFT]:
+        _transpose_kernel(st.Ks, st.KTs)
+        st.tpar[0] = st.fpar[_SHIFT]
+        st.hset[0] = 0
+
+
+@numba.njit(cache=True)
+def _fast_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, jmax):
+    """The fast path's Gauss–Seidel from the start traction in st.tq/tu (transposed), the
+    solution copied back to the row layout; returns (sweeps, last change)."""
+    _rigid_slip(n1, n2, st.fpar[_DX], st.fpar[_DY], xi1, xi2, phi, distance, ilo, ihi,
+                st.jlo, st.jhi, st.w1, st.w2)
+    it, dmax = _gs_fast(st.KT0, st.g, ilo, ihi, st.jlo, st.jhi, jmin, jmax, st.cilo, st.cihi,
+                        st.w1, st.w2, st.th1, st.th2, st.tq1, st.tq2, st.tu1, st.tu2, st.s1,
+                        st.s2, st.status, st.act, st.qp1, st.qp2, tol, maxit, st.tpar[1:],
+                        st.fastpar)
+    for i in range(ilo, ihi):
+        for j in range(st.jlo[i], st.jhi[i]):
+            st.q1[i, j] = st.tq1[j, i]
+            st.q2[i, j] = st.tq2[j, i]
+            st.u1[i, j] = st.tu1[j, i]
+            st.u2[i, j] = st.tu2[j, i]
+            st.h1[i, j] = st.th1[j, i]
+            st.h2[i, j] = st.th2[j, i]
+    return it, dmax
+
+
+@numba.njit(cache=True)
 def nonsteady_step(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
     """One non-steady rolling step (numba-callable, allocation-free).
 
@@ -885,14 +919,7 @@ def nonsteady_step(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
     n1, n2 = st.p.shape
     _save_previous(st)
     clipped = _set_pressure(st, F3, a, b, mu)
-    if distance != st.fpar[_SHIFT]:
-        fill_tangential_kernel(n1, n2, st.fpar[_DX], st.fpar[_DY], st.fpar[_G], st.fpar[_NU],
-                               distance, st.Ks)
-        st.fpar[_SHIFT] = distance
-    if st.tpar[0] != st.fpar[_SHIFT]:
-        _transpose_kernel(st.Ks, st.KTs)
-        st.tpar[0] = st.fpar[_SHIFT]
-        st.hset[0] = 0
+    _shifted_kernel(st, n1, n2, distance)
     ilo = st.rows[0]
     ihi = st.rows[1]
     jmin, jmax = _col_ranges(ilo, ihi, st.jlo, st.jhi, st.cilo, st.cihi)
@@ -913,21 +940,54 @@ def nonsteady_step(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
         _tproduct(st.KT0, st.q1, st.q2, ilo, ihi, st.jlo, st.jhi, jmin, jmax, st.cilo,
                   st.cihi, st.tu1, st.tu2)
         st.rows[5] = 0
-    _rigid_slip(n1, n2, st.fpar[_DX], st.fpar[_DY], xi1, xi2, phi, distance, ilo, ihi,
-                st.jlo, st.jhi, st.w1, st.w2)
-    it, dmax = _gs_fast(st.KT0, st.g, ilo, ihi, st.jlo, st.jhi, jmin, jmax, st.cilo, st.cihi,
-                        st.w1, st.w2, st.th1, st.th2, st.tq1, st.tq2, st.tu1, st.tu2, st.s1,
-                        st.s2, st.status, st.act, st.qp1, st.qp2, tol, maxit, st.tpar[1:],
-                        st.fastpar)
-    for i in range(ilo, ihi):
-        for j in range(st.jlo[i], st.jhi[i]):
+    it, dmax = _fast_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin,
+                           jmax)
+    st.rows[4] = 1  # u = A q on the current contact
+    _totals(st, 1.0 / distance)
+    return _finish(st, it, dmax, clipped, it < maxit)
+
+
+@numba.njit(cache=True)
+def nonsteady_resolve(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
+    """The last :func:`nonsteady_step` again with other inputs, from the same previous state
+    (numba-callable, allocation-free): for an outer iteration on the inputs within one time
+    step (the quasi-static residual flexibility of the time loop, whose creepages and approach
+    depend on this step's forces). The same discrete problem as a :func:`nonsteady_step` with
+    these inputs would solve from the previous step's state; the start traction is the last
+    solve's, clipped to the new traction bound and zero outside the new contact, and
+    u = A q is recomputed. Outputs and return codes as :func:`nonsteady_step`."""
+    n1, n2 = st.p.shape
+    clipped = _set_pressure(st, F3, a, b, mu)
+    _shifted_kernel(st, n1, n2, distance)
+    ilo = st.rows[0]
+    ihi = st.rows[1]
+    jmin, jmax = _col_ranges(ilo, ihi, st.jlo, st.jhi, st.cilo, st.cihi)
+    _shifted_product(st, jmin, jmax)
+    for i in range(n1):
+        for j in range(n2):
+            if ilo <= i < ihi and st.jlo[i] <= j < st.jhi[i]:
+                t1 = st.q1[i, j]
+                t2 = st.q2[i, j]
+                gg = st.g[i, j]
+                tn = math.sqrt(t1 * t1 + t2 * t2)
+                if tn > gg * (1.0 + 1e-12):
+                    t1 *= gg / tn
+                    t2 *= gg / tn
+                st.tq1[j, i] = t1
+                st.tq2[j, i] = t2
+            else:
+                st.tq1[j, i] = 0.0
+                st.tq2[j, i] = 0.0
+    for i in range(n1):
+        for j in range(n2):
             st.q1[i, j] = st.tq1[j, i]
             st.q2[i, j] = st.tq2[j, i]
-            st.u1[i, j] = st.tu1[j, i]
-            st.u2[i, j] = st.tu2[j, i]
-            st.h1[i, j] = st.th1[j, i]
-            st.h2[i, j] = st.th2[j, i]
-    st.rows[4] = 1  # u = A q on the current contact
+    _tproduct(st.KT0, st.q1, st.q2, ilo, ihi, st.jlo, st.jhi, jmin, jmax, st.cilo, st.cihi,
+              st.tu1, st.tu2)
+    st.rows[5] = 0
+    it, dmax = _fast_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin,
+                           jmax)
+    st.rows[4] = 1
     _totals(st, 1.0 / distance)
     return _finish(st, it, dmax, clipped, it < maxit)
 

@@ -44,7 +44,9 @@ def energy_balance(energy: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     ``hertz_energy_before_start``). Returns {ledger: residual} for :data:`LEDGERS` and
     ``contact_work_abs`` (Σ |per-step contact work|, the structure's scale), ``rolling_input``
     (the total's scale) and ``patch_transport`` (the patch residual: the non-steady
-    discretisation's numerical dissipation).
+    discretisation's numerical dissipation). With modes taken quasi-statically
+    (``quasi_static_modes`` > 0, dynamics.dynamic_f_max_hz) the Hertz, coupling and total
+    ledgers are NaN: the residual compliance's energy is not recorded.
     """
     try:
         g = {k: np.asarray(energy[k], dtype=float) for k in (
@@ -76,6 +78,17 @@ def energy_balance(energy: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
         "coupling": (wc - wn) - (g["creep_work"][k] - g["convective_work"][k]),
         "patch": g["rigid_slip_work"][k] - g["friction_dissipation"][k] - d_patch,
     }
+    if float(energy.get("quasi_static_modes", 0)) > 0:
+        # the residual flexibility's series compliance (dynamics.dynamic_f_max_hz) stores and
+        # passes energy between the contacts and the dynamic structure that these ledgers do not
+        # record: only the structure's and the patches' are closed
+        for name in ("hertz", "coupling"):
+            out[name] = np.full(n - 1, np.nan)
+        out["total"] = np.full(n - 1, np.nan)
+        out["contact_work_abs"] = np.cumsum(np.abs(np.diff(g["contact_work"], prepend=0.0)))[k]
+        out["rolling_input"] = g["rolling_input"][k]
+        out["patch_transport"] = out["patch"]
+        return out
     out["total"] = g["rolling_input"][k] - (
         d_struct + d_hertz + d_patch + g["modal_damping"][k] + g["bedding_damping"][k]
         + g["friction_dissipation"][k] + g["circulatory_work"][k] + g["convective_work"][k])

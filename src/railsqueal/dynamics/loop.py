@@ -41,7 +41,15 @@ import numpy as np
 import scipy.sparse as sp
 
 from railsqueal.contact.fastsim import fastsim_transient_kernel
-from railsqueal.contact.kalker import OUT_F1, OUT_F2, OUT_ITER, OUT_MZ, OUT_SLIPFRAC, nonsteady_step
+from railsqueal.contact.kalker import (
+    OUT_F1,
+    OUT_F2,
+    OUT_ITER,
+    OUT_MZ,
+    OUT_SLIPFRAC,
+    nonsteady_resolve,
+    nonsteady_step,
+)
 
 # indices of the per-wheel scalar parameters (cpar[side, :])
 C_KH, C_DELTA, C_AA, C_AB, C_ESTAR, C_XI1, C_XI2, C_SPIN, C_MU, C_LIN_K, C_LIN_C11, \
@@ -233,6 +241,142 @@ def contact_kinematics(k, phi_w, dphi_w, th_r, dth_r, spin, speed, q, vq, p, vp)
             r0, r1, r2, c0 - speed * d0, c1 - speed * d1, c2 - speed * d2)
 
 
+#: quasi-static residual flexibility (``dynamics.dynamic_f_max_hz``): G0, G1 (6, 6) of
+#: :attr:`railsqueal.dynamics.system.CoupledSystem.residual_G0`; the start forces ``fbar``
+#: (2, 3); the force increments of the last two steps ``prev``, ``prev2`` (6, state) and the
+#: iterate ``it`` (6); the modal inputs ``inp`` (2, 3: δδ, ξ1, ξ2) and the solution ``sol``
+#: (2, 10: F1, F2, F3, loss, sweeps, slip fraction, δ, ξ1, ξ2, δδ) of the step; ``par``: on
+#: (> 0), relative tolerance of the outer iteration, its largest count; ``stats``: outer
+#: iterations in total and at most (state)
+Residual = namedtuple("Residual", ["G0", "G1", "fbar", "prev", "prev2", "it", "inp", "sol",
+                                   "par", "stats"])
+
+
+@numba.njit(cache=True)
+def _solve_side(s, st, fs, model, cpar, ddelta, xi1, xi2, distance, tol, maxit, fs_table,
+                fs_kind, again, sol):
+    """The contact of wheel ``s`` for the inputs (approach increment, creepages): Hertz and the
+    tangential model; results into sol[s]. ``again``: the step's solve repeated with other
+    inputs (Kalker: :func:`nonsteady_resolve`). Returns an exit code of :func:`run_chunk`."""
+    phi_sp = cpar[s, C_SPIN]
+    mu = cpar[s, C_MU]
+    dtot = cpar[s, C_DELTA] + ddelta
+    loss = 0.0
+    iters = 0.0
+    slipfrac = 0.0
+    if model == MODEL_LINEAR:
+        F3 = cpar[s, C_KH] * cpar[s, C_DELTA] ** 1.5 + cpar[s, C_LIN_K] * ddelta
+        # Kalker's linear law for the increment about the model's own start forces
+        F1 = cpar[s, C_F1_FROZEN] - cpar[s, C_LIN_C11] * (xi1 - cpar[s, C_XI1])
+        F2 = cpar[s, C_F2_FROZEN] - cpar[s, C_LIN_C22] * (xi2 - cpar[s, C_XI2])
+    elif model == MODEL_FROZEN:
+        F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot) if dtot > 0.0 else 0.0
+        F1 = cpar[s, C_F1_FROZEN]
+        F2 = cpar[s, C_F2_FROZEN]
+    elif model == MODEL_FASTSIM:
+        iters = 1.0
+        F3 = 0.0
+        aa = 0.0
+        bb = 0.0
+        if dtot > 0.0:
+            F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot)
+            sc = (F3 / cpar[s, C_ESTAR]) ** (1.0 / 3.0)
+            aa = cpar[s, C_AA] * sc
+            bb = cpar[s, C_AB] * sc
+            if aa > cpar[s, C_A_MAX] or bb > cpar[s, C_B_MAX]:
+                return GRID_TOO_SMALL
+        else:
+            loss = 1.0
+        # separated (F3 = 0): the kernel returns no traction and clears its memory, so
+        # contact restarts from a virgin patch
+        F1, F2, _, slipfrac = fastsim_transient_kernel(
+            fs_table, cpar[s, C_NU], cpar[s, C_G], aa, bb, xi1, xi2, phi_sp, mu, F3,
+            distance, fs_kind[0], fs_kind[1], *fs)
+    else:
+        if dtot > 0.0:
+            F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot)
+        else:
+            F3 = 0.0
+            loss = 1.0
+        sc = (F3 / cpar[s, C_ESTAR]) ** (1.0 / 3.0)
+        if again:
+            code = nonsteady_resolve(st, F3, cpar[s, C_AA] * sc, cpar[s, C_AB] * sc, xi1, xi2,
+                                     phi_sp, mu, distance, tol, maxit)
+        else:
+            code = nonsteady_step(st, F3, cpar[s, C_AA] * sc, cpar[s, C_AB] * sc, xi1, xi2,
+                                  phi_sp, mu, distance, tol, maxit)
+        F1 = st.out[OUT_F1]
+        F2 = st.out[OUT_F2]
+        iters = st.out[OUT_ITER]
+        slipfrac = st.out[OUT_SLIPFRAC]
+        if code == -1:
+            return SOLVER_NOT_CONVERGED
+        if code == -2:
+            return GRID_TOO_SMALL
+    if not (math.isfinite(F1) and math.isfinite(F2) and math.isfinite(F3)):
+        return NON_FINITE
+    sol[s, 0] = F1
+    sol[s, 1] = F2
+    sol[s, 2] = F3
+    sol[s, 3] = loss
+    sol[s, 4] = iters + (sol[s, 4] if again else 0.0)
+    sol[s, 5] = slipfrac
+    sol[s, 6] = dtot
+    sol[s, 7] = xi1
+    sol[s, 8] = xi2
+    sol[s, 9] = ddelta
+    return OK
+
+
+@numba.njit(cache=True)
+def _solve_with_residual(k, dt, res, st0, st1, fs0, fs1, model, cpar, distance, tol, maxit,
+                         fs_table, fs_kind):
+    """Both contacts with the quasi-static residual flexibility in series: the inputs
+    y = y_modal + G0 dF + G1 (dF − dF_prev)/Δt depend on this step's force increments dF, so
+    the contacts are solved again until dF changes by less than par[1] × the largest start
+    normal force (a contraction: the residual compliance is small against the contacts').
+    Starts from the linear extrapolation of the last two steps' increments."""
+    scale = res.par[1] * max(abs(res.fbar[0, 2]), abs(res.fbar[1, 2]), 1.0)
+    w = 2.0 if k >= 2 else 1.0
+    for i in range(6):
+        res.it[i] = w * res.prev[i] - (w - 1.0) * res.prev2[i]
+    m = 0
+    while True:
+        for s in range(2):
+            st = st0 if s == 0 else st1
+            fs = fs0 if s == 0 else fs1
+            y0 = 0.0
+            y1 = 0.0
+            y2 = 0.0
+            for j in range(6):
+                rate = (res.it[j] - res.prev[j]) / dt
+                y0 += res.G0[3 * s, j] * res.it[j] + res.G1[3 * s, j] * rate
+                y1 += res.G0[3 * s + 1, j] * res.it[j] + res.G1[3 * s + 1, j] * rate
+                y2 += res.G0[3 * s + 2, j] * res.it[j] + res.G1[3 * s + 2, j] * rate
+            code = _solve_side(s, st, fs, model, cpar, res.inp[s, 0] + y0, res.inp[s, 1] + y1,
+                               res.inp[s, 2] + y2, distance, tol, maxit, fs_table, fs_kind,
+                               m > 0, res.sol)
+            if code != OK:
+                return code
+        m += 1
+        change = 0.0
+        for s in range(2):
+            for c in range(3):
+                d = res.sol[s, c] - res.fbar[s, c]
+                change = max(change, abs(d - res.it[3 * s + c]))
+                res.it[3 * s + c] = d
+        if change <= scale:
+            break
+        if m >= res.par[2]:
+            return SOLVER_NOT_CONVERGED
+    res.stats[0] += m
+    res.stats[1] = max(res.stats[1], float(m))
+    for i in range(6):
+        res.prev2[i] = res.prev[i]
+        res.prev[i] = res.it[i]
+    return OK
+
+
 @numba.njit(cache=True)
 def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
               wstep, cw, LPhi, bptr, boff, Pr, LKr, Lth,
@@ -240,7 +384,7 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
               q, vq, vq_old, p, vp, vp_old, fc, work_w, work_g, work_v, work_r,
               rec, rec_q, rec_q_k0, rec_rigid, rigid_map, rec_energy, fam, omega2_w, omega2_r,
               q_bar, p_bar, patch_k0, patch_every, patch_n, pq, pstat, pp, fs_table, fs_kind,
-              fs0, fs1, aud, rec_work):
+              fs0, fs1, aud, rec_work, res):
     """Advance steps k0 … k1−1 (step k records the state at t_k, then advances to t_{k+1}).
 
     ``fs_table``, ``fs_kind`` (pressure kind, extrapolation), ``fs0``/``fs1``: the transient
@@ -252,7 +396,9 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
     SOLVER_NOT_CONVERGED, GRID_TOO_SMALL, NON_FINITE (state left at the last good step).
 
     ``aud`` (:data:`EnergyAudit`) and ``rec_work`` (n_steps, N_WORK): the energy audit, filled
-    when ``rec_work`` has rows (docs/theory/dynamics.md, "Energy balance").
+    when ``rec_work`` has rows (docs/theory/dynamics.md, "Energy balance"). ``res``
+    (:data:`Residual`): the quasi-static residual flexibility, when res.par[0] > 0, and the
+    step's contact inputs and solution in any case.
     """
     nw = q.size
     nr = p.shape[1]
@@ -265,8 +411,8 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
         w_input = 0.0
         w_roll = 0.0
         w_fric = 0.0
+        # the contact inputs of both wheels from the dynamic modes
         for s in range(2):
-            st = st0 if s == 0 else st1
             # velocities predicted at t_k (second-order extrapolation of the half steps)
             for i in range(nw):
                 work_w[i] = 1.5 * vq[i] - 0.5 * vq_old[i]
@@ -277,68 +423,43 @@ def run_chunk(k0, k1, dt, speed, spin, model, tol, maxit,
             d0 = (r0 - ref[s, 3]) - (w0 - ref[s, 0])
             d1 = (r1 - ref[s, 4]) - (w1 - ref[s, 1])
             d2 = (r2 - ref[s, 5]) - (w2 - ref[s, 2])
-            ddelta = d0 * frame[s, 2, 0] + d1 * frame[s, 2, 1] + d2 * frame[s, 2, 2]
+            res.inp[s, 0] = d0 * frame[s, 2, 0] + d1 * frame[s, 2, 1] + d2 * frame[s, 2, 2]
             g0 = (vw0 - vr0) - ref[s, 6]
             g1 = (vw1 - vr1) - ref[s, 7]
             g2 = (vw2 - vr2) - ref[s, 8]
-            xi1 = cpar[s, C_XI1] + (g0 * frame[s, 0, 0] + g1 * frame[s, 0, 1]
-                                    + g2 * frame[s, 0, 2]) / speed
-            xi2 = cpar[s, C_XI2] + (g0 * frame[s, 1, 0] + g1 * frame[s, 1, 1]
-                                    + g2 * frame[s, 1, 2]) / speed
+            res.inp[s, 1] = cpar[s, C_XI1] + (g0 * frame[s, 0, 0] + g1 * frame[s, 0, 1]
+                                              + g2 * frame[s, 0, 2]) / speed
+            res.inp[s, 2] = cpar[s, C_XI2] + (g0 * frame[s, 1, 0] + g1 * frame[s, 1, 1]
+                                              + g2 * frame[s, 1, 2]) / speed
+        if res.par[0] > 0.0:
+            code = _solve_with_residual(k, dt, res, st0, st1, fs0, fs1, model, cpar,
+                                        distance, tol, maxit, fs_table, fs_kind)
+        else:
+            code = OK
+            for s in range(2):
+                st = st0 if s == 0 else st1
+                fs = fs0 if s == 0 else fs1
+                code = _solve_side(s, st, fs, model, cpar, res.inp[s, 0], res.inp[s, 1],
+                                   res.inp[s, 2], distance, tol, maxit, fs_table, fs_kind,
+                                   False, res.sol)
+                if code != OK:
+                    break
+        if code != OK:
+            return code, k
+        for s in range(2):
+            st = st0 if s == 0 else st1
+            F1 = res.sol[s, 0]
+            F2 = res.sol[s, 1]
+            F3 = res.sol[s, 2]
+            loss = res.sol[s, 3]
+            iters = res.sol[s, 4]
+            slipfrac = res.sol[s, 5]
+            dtot = res.sol[s, 6]
+            xi1 = res.sol[s, 7]
+            xi2 = res.sol[s, 8]
+            ddelta = res.sol[s, 9]
             phi_sp = cpar[s, C_SPIN]
             mu = cpar[s, C_MU]
-            dtot = cpar[s, C_DELTA] + ddelta
-            loss = 0.0
-            iters = 0.0
-            slipfrac = 0.0
-            if model == MODEL_LINEAR:
-                F3 = cpar[s, C_KH] * cpar[s, C_DELTA] ** 1.5 + cpar[s, C_LIN_K] * ddelta
-                # Kalker's linear law for the increment about the model's own start forces
-                F1 = cpar[s, C_F1_FROZEN] - cpar[s, C_LIN_C11] * (xi1 - cpar[s, C_XI1])
-                F2 = cpar[s, C_F2_FROZEN] - cpar[s, C_LIN_C22] * (xi2 - cpar[s, C_XI2])
-            elif model == MODEL_FROZEN:
-                F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot) if dtot > 0.0 else 0.0
-                F1 = cpar[s, C_F1_FROZEN]
-                F2 = cpar[s, C_F2_FROZEN]
-            elif model == MODEL_FASTSIM:
-                fs = fs0 if s == 0 else fs1
-                iters = 1.0
-                F3 = 0.0
-                aa = 0.0
-                bb = 0.0
-                if dtot > 0.0:
-                    F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot)
-                    sc = (F3 / cpar[s, C_ESTAR]) ** (1.0 / 3.0)
-                    aa = cpar[s, C_AA] * sc
-                    bb = cpar[s, C_AB] * sc
-                    if aa > cpar[s, C_A_MAX] or bb > cpar[s, C_B_MAX]:
-                        return GRID_TOO_SMALL, k
-                else:
-                    loss = 1.0
-                # separated (F3 = 0): the kernel returns no traction and clears its memory, so
-                # contact restarts from a virgin patch
-                F1, F2, _, slipfrac = fastsim_transient_kernel(
-                    fs_table, cpar[s, C_NU], cpar[s, C_G], aa, bb, xi1, xi2, phi_sp, mu, F3,
-                    distance, fs_kind[0], fs_kind[1], *fs)
-            else:
-                if dtot > 0.0:
-                    F3 = cpar[s, C_KH] * dtot * math.sqrt(dtot)
-                else:
-                    F3 = 0.0
-                    loss = 1.0
-                sc = (F3 / cpar[s, C_ESTAR]) ** (1.0 / 3.0)
-                code = nonsteady_step(st, F3, cpar[s, C_AA] * sc, cpar[s, C_AB] * sc, xi1, xi2,
-                                      phi_sp, mu, distance, tol, maxit)
-                F1 = st.out[OUT_F1]
-                F2 = st.out[OUT_F2]
-                iters = st.out[OUT_ITER]
-                slipfrac = st.out[OUT_SLIPFRAC]
-                if code == -1:
-                    return SOLVER_NOT_CONVERGED, k
-                if code == -2:
-                    return GRID_TOO_SMALL, k
-            if not (math.isfinite(F1) and math.isfinite(F2) and math.isfinite(F3)):
-                return NON_FINITE, k
             if audit:
                 xb1 = cpar[s, C_XI1]
                 xb2 = cpar[s, C_XI2]

@@ -119,6 +119,7 @@ def prepare(system: CoupledSystem, *, dt: float, duration: float, options: dict,
     if model_name not in _MODELS:
         raise ValueError(f"dynamics.contact_model: value {model_name!r}; expected one of "
                          f"{sorted(_MODELS)}")
+    _check_residual_model(system, model_name)
     n_steps = int(round(duration / dt))
     if n_steps < 1:
         raise ValueError(f"discretisation.duration_s = {duration} with time_step_s = {dt}: "
@@ -186,6 +187,16 @@ def hertz_perturbation_energy(K_H: float, delta_bar: float, ddelta: float,
 def _solver_settings(options) -> tuple[float, int]:
     return (float(options.get("tangential_tolerance", 1e-5)),
             int(options.get("tangential_max_sweeps", 5000)))
+
+
+def _check_residual_model(system: CoupledSystem, model_name: str) -> bool:
+    """Whether modes are taken quasi-statically; refused with a single-pass contact model."""
+    on = bool(np.any(system.residual_G0) or np.any(system.residual_G1))
+    if on and _MODELS[model_name] not in (L.MODEL_KALKER, L.MODEL_LINEAR):
+        raise ValueError(f"dynamics.dynamic_f_max_hz with dynamics.contact_model = "
+                         f"{model_name!r}: the quasi-static residual flexibility needs the "
+                         "contact solved again within a step; expected 'kalker' or 'linear'")
+    return on
 
 
 def build_run(system: CoupledSystem, *, dt: float, duration: float, options: dict, eq,
@@ -264,6 +275,19 @@ def build_run(system: CoupledSystem, *, dt: float, duration: float, options: dic
                    for c, st in zip(system.contacts, states, strict=True))
     arr["aud"] = energy_audit_operators(system, forces)
     arr["rec_work"] = np.zeros((n_steps if audit_on else 0, L.N_WORK))
+    residual_on = _check_residual_model(system, model_name)
+    for key in ("res_prev", "res_prev2"):
+        arr[key] = np.zeros(6)
+    arr["res_stats"] = np.zeros(2)
+    arr["res"] = L.Residual(
+        G0=np.ascontiguousarray(system.residual_G0, dtype=float),
+        G1=np.ascontiguousarray(system.residual_G1, dtype=float),
+        fbar=np.asarray(forces, dtype=float).copy(), prev=arr["res_prev"],
+        prev2=arr["res_prev2"], it=np.zeros(6), inp=np.zeros((2, 3)), sol=np.zeros((2, 10)),
+        par=np.array([1.0 if residual_on else 0.0,
+                      float(options.get("residual_tolerance", 1e-9)),
+                      float(options.get("residual_max_iterations", 50))]),
+        stats=arr["res_stats"])
     opts = dict(options, contact_model=model_name, tol=tol, maxit=maxit,
                 rec_q_k0=n_steps - n_q, patch_k0=n_steps - patch_n * patch_every,
                 patch_every=patch_every, patch_n=patch_n, omega_max=omega_max,
@@ -324,7 +348,7 @@ def _chunk(run: Run, k1: int) -> tuple[int, int]:
         a["fam"], a["omega2_w"], a["omega2_r"], a["q_bar"], a["p_bar"],
         o["patch_k0"], o["patch_every"], o["patch_n"], a["pq"], a["pstat"], a["pp"],
         a["fs_table"], a["fs_kind"], run.fastsim[0].kernel_args(),
-        run.fastsim[1].kernel_args(), a["aud"], a["rec_work"])
+        run.fastsim[1].kernel_args(), a["aud"], a["rec_work"], a["res"])
 
 
 def run(run: Run, *, checkpoint=None, log=None) -> Run:
@@ -448,7 +472,8 @@ FASTSIM_STATE = ("p_old", "xr_old", "in_old", "aj_old", "pressure", "xr", "weigh
 
 #: arrays of the run state saved in a checkpoint (besides both tangential states)
 STATE_KEYS = ("q", "vq", "vq_old", "p", "vp", "vp_old", "fc", "rec", "rec_q", "rec_rigid",
-              "rec_energy", "rec_work", "pq", "pstat", "pp")
+              "rec_energy", "rec_work", "pq", "pstat", "pp", "res_prev", "res_prev2",
+              "res_stats")
 
 
 def state_arrays(run: Run) -> dict:
@@ -498,7 +523,8 @@ def datasets(run: Run) -> dict:
             "spin": "spin creepage, held at its quasi-static value (Eq. 31)",
             "slip_fraction": "fraction of the contact elements in slip",
             "contact_loss": "1 while the wheel is separated from the rail",
-            "iterations": "Gauss-Seidel sweeps of the tangential solve"}
+            "iterations": "Gauss-Seidel sweeps of the tangential solve (summed over the "
+                          "step's solves with dynamics.dynamic_f_max_hz)"}
     for si, c in enumerate(s.contacts):
         for j, name in enumerate(L.REC_NAMES):
             out[f"{c.side}/{name}"] = (a["rec"][:, si, j].copy(), units[name], desc[name])
@@ -547,9 +573,22 @@ def datasets(run: Run) -> dict:
                                             "patch_energy of the tangential start-up state")
         out["energy/hertz_energy_before_start"] = (np.array(uh0), "J",
                                                    "hertz_energy at t = -dt")
+        n_qs = int(s.info.get("n_quasi_static_wheelset", 0)
+                   + s.info.get("n_quasi_static_rail", 0))
+        out["energy/quasi_static_modes"] = (
+            np.array(n_qs), "1", "modes taken quasi-statically (dynamics.dynamic_f_max_hz): "
+            "their series compliance is not in the contact ledgers, which energy_balance then "
+            "leaves open (NaN)")
     k0 = run.options["rec_q_k0"]
     out["modal/time_s"] = (t[k0:], "s", "times of the recorded wheelset modal coordinates")
     out["modal/wheelset_q"] = (a["rec_q"], "kg^0.5 m", "wheelset modal coordinates")
+    n_basis = s.nw + int(s.info.get("n_quasi_static_wheelset", 0))
+    out["modal/wheelset_mode_index"] = (
+        np.asarray(s.info.get("dynamic_wheelset_modes", np.arange(s.nw)), dtype=np.int64), "1",
+        "index of each column of wheelset_q in the modes artifact's basis (the others are "
+        "taken quasi-statically, dynamics.dynamic_f_max_hz)")
+    out["modal/wheelset_modes_in_basis"] = (np.array(n_basis, dtype=np.int64), "1",
+                                            "number of modes of the modes artifact's basis")
     out["equilibrium/q_bar"] = (eq.q_bar, "kg^0.5 m", "wheelset static deflection at t = 0")
     out["equilibrium/axlebox_force"] = (eq.axlebox_force, "N",
                                         "corrected axlebox forces [inner, outer] x XYZ")

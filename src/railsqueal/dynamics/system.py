@@ -39,7 +39,7 @@ from railsqueal.dynamics import kinematics as kin
 from railsqueal.io import dataset_array as _get
 
 __all__ = ["ContactSide", "CoupledSystem", "assemble", "rail_blocks", "wheelset_families",
-           "GRAVITY"]
+           "channel_rows", "quasi_static_split", "GRAVITY"]
 
 #: gravity used by the curving stage (docs/theory/curving.md §1), m/s²
 GRAVITY = 9.81
@@ -112,6 +112,11 @@ class CoupledSystem:
     spin_mode: int  #: index of the rigid spin mode
     spin_per_q: float  #: its rotation about +Y_T per unit modal coordinate, rad
     info: dict = field(default_factory=dict)
+    #: residual flexibility of the modes taken quasi-statically (:func:`quasi_static_split`):
+    #: y_res = G₀ dF + G₁ dḞ on the contact channels (δδ, δξ1, δξ2 per contact) from the
+    #: force increments (F1, F2, F3 per contact, contact frame); zero without
+    residual_G0: np.ndarray = field(default_factory=lambda: np.zeros((6, 6)))
+    residual_G1: np.ndarray = field(default_factory=lambda: np.zeros((6, 6)))
 
 
 #: modal-energy families of the wheelset (labels of the wheelset stage)
@@ -282,7 +287,7 @@ def assemble(ws: dict, rail: dict, curving: dict, *, sim: dict, options: dict,
     # u = ϑ e_Y × x: at the contact (θ_c) u_X = −ϑ r cos θ_c
     spin_per_q = -float(c0.phi_w[0, spin_mode]) / (r_in * math.cos(c0.wheel_theta))
 
-    return CoupledSystem(
+    system = CoupledSystem(
         sim_id=str(sim["id"]), speed=speed, radius=radius, spin=spin, rotating=rotating,
         convective_creepage=conv, friction=mu, E_star=E_star, G=G, nu=nu_c, nw=nw,
         omega2_w=omega2, C_w=C_w, K_w=K_w, f_body_w=f_body, rigid=rigid,
@@ -294,6 +299,101 @@ def assemble(ws: dict, rail: dict, curving: dict, *, sim: dict, options: dict,
         block_ptr=_get(rail, "block_ptr").astype(np.int64), contacts=tuple(contacts),
         spin_mode=spin_mode, spin_per_q=spin_per_q,
         info={"cant_angle": cant, "yaw_rate": yaw_rate})
+    f_dynamic = options.get("dynamic_f_max_hz")
+    if f_dynamic is not None:
+        system = quasi_static_split(system, float(f_dynamic),
+                                    float(options.get("rail_frequency_margin", 0.1)))
+    return system
+
+
+def channel_rows(system: CoupledSystem, c: ContactSide):
+    """The contact channels of contact ``c`` as rows over the modal coordinates: (wheel
+    displacement rows, wheel velocity rows, rail displacement rows, rail velocity rows), each
+    (3, n), of the outputs (δδ, δξ1, δξ2) — the approach δδ = x3·(θ p − Φ q) and the creepages
+    δξ_i = x_i·(Φ q̇ + Ω Φ̃,θ q − θ ṗ + V θ,x p)/V, the time loop's kinematics
+    (:func:`railsqueal.dynamics.loop.contact_kinematics`) —; and the input columns (wheel
+    (nw, 3), rail (nr, 3)) of the forces (F1, F2, F3) on the wheel (the rail gets −F)."""
+    V, Om = system.speed, system.spin
+    n3, x1, x2 = c.frame[2], c.frame[0], c.frame[1]
+    wd = np.stack([-n3 @ c.phi_w, Om * (x1 @ c.dphi_w) / V, Om * (x2 @ c.dphi_w) / V])
+    wv = np.stack([np.zeros(system.nw), (x1 @ c.phi_w) / V, (x2 @ c.phi_w) / V])
+    rd = np.stack([n3 @ c.theta_r, x1 @ c.dtheta_r, x2 @ c.dtheta_r])
+    rv = np.stack([np.zeros(system.nr), -(x1 @ c.theta_r) / V, -(x2 @ c.theta_r) / V])
+    win = c.phi_w.T @ c.frame.T  # (nw, 3): generalised force per (F1, F2, F3)
+    rin = -(c.theta_r.T @ c.frame.T)
+    return wd, wv, rd, rv, win, rin
+
+
+def quasi_static_split(system: CoupledSystem, f_dynamic_hz: float,
+                       rail_margin: float = 0.1) -> CoupledSystem:
+    """The system with the wheelset's flexible modes above ``f_dynamic_hz`` and the rails'
+    modes above ``f_dynamic_hz``·(1 + ``rail_margin``) taken quasi-statically (residual
+    flexibility, docs/theory/dynamics.md §9): removed from the dynamic bases, their static
+    response at the contacts kept as G₀ + s G₁ on the contact channels,
+
+        q_d = K_dd⁻¹ B_d dF  (wheelset: both contacts; each rail: its own),
+        y_res = (C_d + s C_v,d) q_d,
+
+    with K_dd the dropped block of the stiffness (Ω²D, ΩE and the moving frame's terms
+    included; its coupling to the kept modes, ≤ Ω²/ω² ≈ 1e-6, neglected), C_d and C_v,d the
+    channel rows of :func:`channel_rows` (the approach, the convective and the rate parts of
+    the creepages). The inertia, gyroscopic and damping terms of the dropped modes are
+    neglected: at a frequency f below f_dynamic they are O((f/f_d)²)."""
+    import dataclasses
+
+    if not f_dynamic_hz > 0.0:
+        raise ValueError(f"dynamics.dynamic_f_max_hz = {f_dynamic_hz!r}: expected > 0 Hz")
+    fw = np.sqrt(np.maximum(system.omega2_w, 0.0)) / (2.0 * math.pi)
+    fr = np.sqrt(np.maximum(system.omega2_r, 0.0)) / (2.0 * math.pi)
+    keep_w = system.rigid | (fw <= f_dynamic_hz)
+    keep_r = fr <= f_dynamic_hz * (1.0 + rail_margin)
+    if not keep_r.any() or np.count_nonzero(keep_w & ~system.rigid) == 0:
+        raise ValueError(f"dynamics.dynamic_f_max_hz = {f_dynamic_hz} Hz leaves no flexible "
+                         "wheelset or rail mode dynamic; expected above the lowest ones "
+                         f"({fw[~system.rigid].min():.0f} and {fr.min():.0f} Hz)")
+    dw, dr = np.nonzero(~keep_w)[0], np.nonzero(~keep_r)[0]
+    G0 = np.zeros((6, 6))
+    G1 = np.zeros((6, 6))
+    rows = [channel_rows(system, c) for c in system.contacts]
+    if dw.size:
+        Q = np.linalg.solve(system.K_w[np.ix_(dw, dw)],
+                            np.hstack([r[4][dw] for r in rows]))  # (n_d, 6)
+        for s, r in enumerate(rows):
+            G0[3 * s:3 * s + 3] += r[0][:, dw] @ Q
+            G1[3 * s:3 * s + 3] += r[1][:, dw] @ Q
+    if dr.size:
+        K = system.K_r.tocsr()
+        bp = system.block_ptr
+        for b in range(bp.size - 1):
+            sel = dr[(dr >= bp[b]) & (dr < bp[b + 1])]
+            if not sel.size:
+                continue
+            Kb = K[sel][:, sel].toarray()
+            for s, r in enumerate(rows):
+                P = np.linalg.solve(Kb, r[5][sel])
+                G0[3 * s:3 * s + 3, 3 * s:3 * s + 3] += r[2][:, sel] @ P
+                G1[3 * s:3 * s + 3, 3 * s:3 * s + 3] += r[3][:, sel] @ P
+    iw, ir = np.nonzero(keep_w)[0], np.nonzero(keep_r)[0]
+    blk = np.repeat(np.arange(system.block_ptr.size - 1), np.diff(system.block_ptr))[ir]
+    counts = np.bincount(blk, minlength=system.block_ptr.size - 1)
+    block_ptr = np.concatenate([[0], np.cumsum(counts[counts > 0])]).astype(np.int64)
+    contacts = tuple(dataclasses.replace(c, phi_w=c.phi_w[:, iw], dphi_w=c.dphi_w[:, iw],
+                                         theta_r=c.theta_r[:, ir], dtheta_r=c.dtheta_r[:, ir])
+                     for c in system.contacts)
+    # the kept modes' indices in the artifacts' bases (labels, Table 6's modal shares)
+    kept_w = np.asarray(system.info.get("dynamic_wheelset_modes", np.arange(system.nw)))[iw]
+    info = dict(system.info, dynamic_f_max_hz=float(f_dynamic_hz),
+                n_quasi_static_wheelset=int(dw.size), n_quasi_static_rail=int(dr.size),
+                dynamic_wheelset_modes=kept_w)
+    return dataclasses.replace(
+        system, nw=iw.size, omega2_w=system.omega2_w[iw], C_w=system.C_w[np.ix_(iw, iw)],
+        K_w=system.K_w[np.ix_(iw, iw)], f_body_w=system.f_body_w[iw], rigid=system.rigid[iw],
+        order_w=system.order_w[iw], family_w=system.family_w[iw],
+        axlebox_phi=system.axlebox_phi[:, :, iw], rigid_translation=system.rigid_translation[iw],
+        nr=ir.size, omega2_r=system.omega2_r[ir], C_r=system.C_r.tocsr()[ir][:, ir].tocsr(),
+        K_r=system.K_r.tocsr()[ir][:, ir].tocsr(), block_ptr=block_ptr, contacts=contacts,
+        spin_mode=int(np.nonzero(iw == system.spin_mode)[0][0]), info=info,
+        residual_G0=system.residual_G0 + G0, residual_G1=system.residual_G1 + G1)
 
 
 def _inside_section(mesh, ys: float, zs: float, rail_height: float, max_inset: float = 5e-4):

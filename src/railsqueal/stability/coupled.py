@@ -37,6 +37,7 @@ import numpy as np
 import scipy.linalg as sl
 
 from railsqueal.contact.kalker_linear import DiscreteContact, linearise_nonsteady
+from railsqueal.dynamics.system import channel_rows as _channel_rows
 from railsqueal.stability.roots import ModalModel, complete_in_box, coupled_eigenvalues
 
 __all__ = ["structure_model", "contact_elements", "contact_law", "analyse", "Stability",
@@ -44,21 +45,6 @@ __all__ = ["structure_model", "contact_elements", "contact_law", "analyse", "Sta
 
 #: channels per contact: outputs (δδ, δξ1, δξ2), inputs (F1, F2, F3)
 N_CHANNELS = 3
-
-
-def _channel_rows(system, c):
-    """(wheel disp rows, wheel vel rows, rail disp rows, rail vel rows), each (3, n), of the
-    outputs (δδ, δξ1, δξ2) of contact ``c``; and the input columns (wheel (nw, 3), rail
-    (nr, 3)) of (F1, F2, F3)."""
-    V, Om = system.speed, system.spin
-    n3, x1, x2 = c.frame[2], c.frame[0], c.frame[1]
-    wd = np.stack([-n3 @ c.phi_w, Om * (x1 @ c.dphi_w) / V, Om * (x2 @ c.dphi_w) / V])
-    wv = np.stack([np.zeros(system.nw), (x1 @ c.phi_w) / V, (x2 @ c.phi_w) / V])
-    rd = np.stack([n3 @ c.theta_r, x1 @ c.dtheta_r, x2 @ c.dtheta_r])
-    rv = np.stack([np.zeros(system.nr), -(x1 @ c.theta_r) / V, -(x2 @ c.theta_r) / V])
-    win = c.phi_w.T @ c.frame.T  # (nw, 3): generalised force per (F1, F2, F3)
-    rin = -(c.theta_r.T @ c.frame.T)
-    return wd, wv, rd, rv, win, rin
 
 
 def _rigid_cluster_radius(lam: np.ndarray, n_rigid: int) -> float:
@@ -120,6 +106,10 @@ def structure_model(system) -> ModalModel:
         ins.append(np.arange(3 * s, 3 * s + 3))
     model = ModalModel.combine(parts, outs, ins, 6, 6)
     model.cluster_radius = radius
+    if np.any(system.residual_G0) or np.any(system.residual_G1):
+        # the modes taken quasi-statically (dynamics.dynamic_f_max_hz)
+        model.static0 = system.residual_G0.astype(complex)
+        model.static1 = system.residual_G1.astype(complex)
     return model
 
 

@@ -44,7 +44,8 @@ __all__ = ["ModalModel", "coupled_eigenvalues", "RootResult", "count_eigenvalues
 
 @dataclass
 class ModalModel:
-    """G(s) = Σ_j u_j r_jᵀ/(s − λ_j) + Σ_b C_b (sI − T_b)⁻¹ R_b (see module docstring).
+    """G(s) = Σ_j u_j r_jᵀ/(s − λ_j) + Σ_b C_b (sI − T_b)⁻¹ R_b [+ G₀ + s G₁] (see module
+    docstring).
 
     The blocks b hold groups of eigenvalues that must not be split into simple poles: the
     rigid-body cluster at 0 and pairs of (nearly) coincident eigenvalues, whose individual
@@ -62,6 +63,10 @@ class ModalModel:
     #: in (P, mi))] — P parts sharing one pole set (the two rails), each on its own mo × mi
     #: channels; built from U, R when None (one part on every channel); see :meth:`combine`
     groups: list | None = None
+    #: quasi-static terms G₀ + s G₁ (m_out × m_in) added to G(s): the residual flexibility of
+    #: modes taken quasi-statically (no poles; None: none)
+    static0: np.ndarray | None = None
+    static1: np.ndarray | None = None
 
     @property
     def m_out(self) -> int:
@@ -114,6 +119,9 @@ class ModalModel:
             g += np.einsum("bok,bki->oi", Cb, X)
             dg -= np.einsum("bok,bki->oi", Cb, Y)
             trace += np.trace(np.linalg.inv(Z), axis1=1, axis2=2).sum()
+        if self.static0 is not None:
+            g += self.static0 + s * self.static1
+            dg += self.static1
         return g, dg, complex(trace)
 
     def _groups(self):
