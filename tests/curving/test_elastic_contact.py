@@ -128,3 +128,25 @@ def test_table_reports_where_the_elastic_contact_fails(monkeypatch):
     with pytest.raises(ValueError, match=r"inner wheel at lateral shift y=0 m, yaw psi=0 rad"):
         build_contact_table(TrackWheelset(), np.array([0.0, 1e-3]), np.array([0.0]),
                             elastic=(5e4, MAT, 4.0))
+
+
+def test_fft_cg_normal_solver_equals_the_dense_one(sim1_outer):
+    """curving.elastic_normal_solver: fft_cg solves the same discrete problem as the dense
+    active set (contact/normal_cg.py): on Simulation I's conformal outer patch, and at 1.5x the
+    resolution, the equivalent point agrees to 1e-7 (s, approach, normal force, angle)."""
+    g, (_, dense, eq) = sim1_outer
+    for per_axis, ref in ((6.0, (dense, eq)), (9.0, None)):
+        _, cg, eqc = wheel_patch(g, -6.21e-3, -4.58e-3, 1, 54820.0, MAT,
+                                 elements_per_semi_axis=per_axis, normal_solver="fft_cg")
+        if ref is None:
+            _, d, e = wheel_patch(g, -6.21e-3, -4.58e-3, 1, 54820.0, MAT,
+                                  elements_per_semi_axis=per_axis)
+        else:
+            d, e = ref
+        assert cg.n_elements == d.n_elements
+        assert cg.s == pytest.approx(d.s, abs=1e-9)
+        assert cg.approach == pytest.approx(d.approach, rel=1e-7)
+        assert cg.normal_force == pytest.approx(d.normal_force, rel=1e-7)
+        assert eqc.gamma_track == pytest.approx(e.gamma_track, abs=1e-7)
+    with pytest.raises(ValueError, match="elastic_normal_solver"):
+        wheel_patch(g, -6.21e-3, -4.58e-3, 1, 54820.0, MAT, normal_solver="lu")

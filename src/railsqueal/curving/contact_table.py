@@ -168,10 +168,14 @@ def _table_row_1(geom, y, p, elastic):
             else:
                 from railsqueal.curving.elastic_contact import wheel_patch
 
-                load, material, per_axis = (tuple(elastic) + (6.0,))[:3]
+                e = tuple(elastic)
+                load, material = e[0], e[1]
+                per_axis = e[2] if len(e) > 2 else 6.0
+                solver = e[3] if len(e) > 3 else "dense"
                 try:
                     cp = wheel_patch(geom, float(yy), float(p), side, load, material, sol=sol,
-                                     elements_per_semi_axis=per_axis)[2]
+                                     elements_per_semi_axis=per_axis,
+                                     normal_solver=solver)[2]
                 except RuntimeError as exc:  # non-convergence: say where, as a clean error
                     raise ValueError(
                         f"elastic contact of the {('inner', 'outer')[side]} wheel at lateral "
@@ -187,8 +191,10 @@ def build_contact_table(geom: TrackWheelset, y: np.ndarray, psi: np.ndarray, ela
     """Tabulate the contact over the lateral shifts ``y`` and yaw angles ``psi`` (m, rad).
 
     ``elastic=None``: the rigid contact points of ``solve_contact`` with their Hertz
-    curvatures. ``elastic=(wheel_load_N, material[, elements_per_semi_axis])``: every wheel's
-    contact is the equivalent point of the elastic (non-Hertzian) normal contact of
+    curvatures. ``elastic=(wheel_load_N, material[, elements_per_semi_axis[,
+    normal_solver]])`` (normal_solver "dense" or "fft_cg", see
+    :func:`railsqueal.curving.elastic_contact.wheel_patch`): every wheel's contact is
+    the equivalent point of the elastic (non-Hertzian) normal contact of
     :mod:`.elastic_contact` at that vertical wheel load. ``workers`` > 1 spreads the yaw rows
     over processes. ``progress``: optional :class:`railsqueal.progress.Progress`, advanced by
     one per yaw row (in the order the rows finish; the table does not depend on it).

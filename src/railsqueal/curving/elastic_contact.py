@@ -127,7 +127,8 @@ def _equivalent_ellipse(x, sig, col, dx, dsigma):
 
 
 def elastic_equivalent_point(s, sigma, gap_v, gamma, lead, k_roll, normals, wheel_load,
-                             shear_modulus, poisson_ratio, dx, dsigma, h_max=0.25e-3):
+                             shear_modulus, poisson_ratio, dx, dsigma, h_max=0.25e-3,
+                             normal_solver="dense"):
     """Elastic normal contact on the unrolled strip and its equivalent point (module doc).
 
     Parameters (arrays over the locus samples of the window, ordered by σ):
@@ -135,7 +136,14 @@ def elastic_equivalent_point(s, sigma, gap_v, gamma, lead, k_roll, normals, whee
     0 at the rigid contact); gamma (rad) local contact angle (normal from Z_T); lead (m) X of
     the locus point; k_roll (1/m) rolling-direction wheel curvature; normals (n, 3) unit
     normals into the wheel; wheel_load (N) vertical load to carry; dx, dsigma (m) element size.
+    ``normal_solver``: "dense" (the dense active set with Cholesky,
+    :func:`railsqueal.contact.kalker_normal.active_set_pressure`) or "fft_cg" (the FFT
+    conjugate gradient, :func:`railsqueal.contact.normal_cg.solve_normal_cg`; the same discrete
+    problem, O(N log N) per iteration instead of the O(N³) factorisations).
     """
+    if normal_solver not in ("dense", "fft_cg"):
+        raise ValueError(f"curving.elastic_normal_solver = {normal_solver!r}: expected "
+                         "'dense' or 'fft_cg'")
     sigma = np.asarray(sigma, float)
     if sigma.size < 3 or np.any(np.diff(sigma) <= 0.0):
         raise ValueError("elastic_equivalent_point: sigma must increase over >= 3 samples")
@@ -144,7 +152,7 @@ def elastic_equivalent_point(s, sigma, gap_v, gamma, lead, k_roll, normals, whee
     gap_n = np.maximum(np.asarray(gap_v, float), 0.0) * np.cos(gamma)
     for _ in range(4):
         out = _patch(s, sigma, gap_n, lead, k_roll, normals, wheel_load, shear_modulus,
-                     poisson_ratio, dx, dsigma, h_max)
+                     poisson_ratio, dx, dsigma, h_max, normal_solver)
         if out is not None:
             return out
         h_max *= 1.5
@@ -152,7 +160,7 @@ def elastic_equivalent_point(s, sigma, gap_v, gamma, lead, k_roll, normals, whee
 
 
 def _patch(s, sigma, gap_n, lead, k_roll, normals, wheel_load, shear_modulus, poisson_ratio,
-           dx, dsigma, h_max):
+           dx, dsigma, h_max, normal_solver="dense"):
     """One solve on the candidate elements with h < h_max; None if the contact reaches them."""
     sig_c = np.arange(sigma[0] + 0.5 * dsigma, sigma[-1], dsigma)
     gs = np.interp(sig_c, sigma, gap_n)
@@ -175,19 +183,34 @@ def _patch(s, sigma, gap_n, lead, k_roll, normals, wheel_load, shear_modulus, po
     cand = H < h_max
     i1, i2 = np.nonzero(cand)
     h = H[i1, i2]
-    K = normal_kernel(n1, n2, dx_eff, dsigma, shear_modulus, poisson_ratio)
-    A = dense_matrix(K, cand)
     nz = np.interp(sig_c, sigma, np.asarray(normals)[:, 2])
     dA = dx_eff * dsigma
 
-    state = {"active": None}
+    state = {"active": None, "p": None}
+    if normal_solver == "fft_cg":
+        from railsqueal.contact.grid import ContactGrid
+        from railsqueal.contact.normal_cg import normal_operator, solve_normal_cg
 
-    def vertical(delta):
-        p, ok = active_set_pressure(A, h, delta, state["active"], cholesky=True)
-        if not ok:
-            raise RuntimeError("elastic contact: the contact set did not settle")
-        state["active"] = p > 0.0
-        return float(np.sum(p * nz[i2]) * dA), p
+        grid = ContactGrid(n1, n2, dx_eff, dsigma)
+        op = normal_operator(grid, shear_modulus, poisson_ratio)
+        H_full = np.where(cand, H, h_max)
+
+        def vertical(delta):
+            p_full, _ = solve_normal_cg(grid, H_full, delta, shear_modulus, poisson_ratio,
+                                        mask=cand, operator=op, p0=state["p"])
+            state["p"] = p_full
+            p = p_full[i1, i2]
+            return float(np.sum(p * nz[i2]) * dA), p
+    else:
+        A = dense_matrix(normal_kernel(n1, n2, dx_eff, dsigma, shear_modulus, poisson_ratio),
+                         cand)
+
+        def vertical(delta):
+            p, ok = active_set_pressure(A, h, delta, state["active"], cholesky=True)
+            if not ok:
+                raise RuntimeError("elastic contact: the contact set did not settle")
+            state["active"] = p > 0.0
+            return float(np.sum(p * nz[i2]) * dA), p
 
     # secant on F^(2/3) ~ linear in δ (Hertz-like growth), from a Hertz-sized first guess
     d0 = 5e-5
@@ -228,7 +251,8 @@ def _patch(s, sigma, gap_n, lead, k_roll, normals, wheel_load, shear_modulus, po
 
 
 def wheel_patch(geom, y: float, psi: float, side: int, wheel_load: float, material,
-                window: float = 9.0e-3, elements_per_semi_axis: float = 6.0, sol=None):
+                window: float = 9.0e-3, elements_per_semi_axis: float = 6.0, sol=None,
+                normal_solver: str = "dense"):
     """Elastic equivalent contact of wheel ``side`` (0 inner, 1 outer) of the rigid placement.
 
     ``geom``: :class:`railsqueal.geometry.contact.TrackWheelset`; ``material``: an object with
@@ -236,6 +260,7 @@ def wheel_patch(geom, y: float, psi: float, side: int, wheel_load: float, materi
     (``solve_contact``) if already at hand. Returns (rigid ContactPoint, ElasticPatch,
     equivalent ContactPoint): the equivalent point is the locus point at the pressure centroid
     with the resultant's normal, the centroid's lead and the equivalent Hertz curvatures.
+    ``normal_solver``: see :func:`elastic_equivalent_point`.
     """
     from dataclasses import replace
 
@@ -269,7 +294,7 @@ def wheel_patch(geom, y: float, psi: float, side: int, wheel_load: float, materi
     ds = min(b_h / elements_per_semi_axis, 0.5e-3)
     patch = elastic_equivalent_point(s, sigma, g, gamma, pts[:, 0], k_roll, n_in, wheel_load,
                                      material.shear_modulus, material.poisson_ratio, dx, ds,
-                                     h_max=1.5 * d_h)
+                                     h_max=1.5 * d_h, normal_solver=normal_solver)
     eq = m.point(side, patch.s, y, sol.z, sol.roll, psi)
     n = patch.normal
     A, B = equivalent_curvatures(patch.a, patch.b, patch.normal_force, material.estar)

@@ -75,7 +75,8 @@ def table_from_config(cfg, workers: int = 1) -> ContactTable:
     elastic = None
     if c["contact_model"] == "elastic":
         wheel_load = 0.5 * vehicle_from_config(_section(cfg, "vehicle")).axle_load(9.81)
-        elastic = (wheel_load, _material(cfg), float(c["elastic_elements_per_semi_axis"]))
+        elastic = (wheel_load, _material(cfg), float(c["elastic_elements_per_semi_axis"]),
+                   str(c["elastic_normal_solver"]))
     elif c["contact_model"] != "rigid":
         raise ValueError(f"curving.contact_model={c['contact_model']!r}: expected 'elastic' "
                          "or 'rigid'")
