@@ -21,10 +21,17 @@ docs/benchmarks/contact.md).
 
 from __future__ import annotations
 
+# ruff: noqa: I001  (railsqueal is imported before numba on purpose, below)
+
 import math
 import os
 import platform
 import time
+
+# railsqueal first: it sets NUMBA_CACHE_DIR (keyed by the package's sources, railsqueal/_env.py)
+# before numba reads its configuration; numba's own cache next to the sources checks only the
+# file of each cached function and would run stale callees of edited modules
+import railsqueal  # noqa: F401
 
 import numba
 import numpy as np
@@ -41,7 +48,7 @@ from railsqueal.contact.kalker import (
     nonsteady_step,
     solve_steady,
 )
-from railsqueal.contact.kalker_fft import fft_matvec, fft_matvec_numba, kernel_fft
+from railsqueal.contact.kalker_fft import fft_matvec, fft_product, kernel_fft
 
 E, NU = 210e9, 0.28
 G = E / (2 * (1 + NU))
@@ -227,14 +234,14 @@ def _product_comparison(a, b):
         err = np.abs(u1[mask] - st.h1[mask]).max() / np.abs(st.h1[mask]).max()
         line = (f"dx={dx * 1e3:.3f} mm ({int(mask.sum())} el.): dense restricted (numba) "
                 f"{t_dense * 1e6:7.1f} us | scipy.fft {t_sp * 1e6:7.1f} us (rel. diff {err:.1e})")
-        if fft_matvec_numba is not None:
-            import rocket_fft
+        import rocket_fft
 
-            work = np.zeros((2 * grid.n1, 2 * grid.n2))
-            o1, o2 = np.zeros_like(q1), np.zeros_like(q2)
-            fft_matvec_numba(Kf, q1, q2, work, o1, o2)
-            t_rf = timeit(lambda: fft_matvec_numba(Kf, q1, q2, work, o1, o2), repeat=200)
-            line += f" | rocket-fft {rocket_fft.__version__} in numba {t_rf * 1e6:7.1f} us"
+        o1, o2 = np.zeros_like(q1), np.zeros_like(q2)
+        args = (st.Kfs, q1, q2, r[0], r[1], st.jlo, st.jhi, r[0], r[1], st.jlo, st.jhi, st.fw,
+                st.ff1, st.ff2, o1, o2)
+        fft_product(*args)
+        t_rf = timeit(lambda: fft_product(*args), repeat=200)
+        line += f" | rocket-fft {rocket_fft.__version__} in numba {t_rf * 1e6:7.1f} us"
         print(line)
 
 

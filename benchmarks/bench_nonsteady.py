@@ -21,10 +21,17 @@ Run: ``.venv/bin/python benchmarks/bench_nonsteady.py [--regime R] [--impl ref|f
 
 from __future__ import annotations
 
+# ruff: noqa: I001  (railsqueal is imported before numba on purpose, below)
+
 import argparse
 import math
 import statistics
 import time
+
+# railsqueal first: it sets NUMBA_CACHE_DIR (keyed by the package's sources, railsqueal/_env.py)
+# before numba reads its configuration; numba's own cache next to the sources checks only the
+# file of each cached function and would run stale callees of edited modules
+import railsqueal  # noqa: F401
 
 import numba
 import numpy as np
@@ -110,49 +117,130 @@ def one_run(regime, fast, steps=2000, spin=1000, nq=0):
                 pmax=float(st.p.max()), rec=rec)
 
 
-def products(repeat=300):
-    """One influence product u = K q on the paper grid's contact: the reference's dense
-    restricted product (row layout), the fast path's transposed one, rocket-fft in numba."""
+def _products_at(f, budget_s):
+    """One row of :func:`products`: the grid scaled by ``f``."""
     from railsqueal.contact import kalker as kk
     from railsqueal.contact import kalker_fft as kf
 
-    gr = grid()
+    gr = grid_for_ellipse(A, B, 0.25e-3 * f, 1e-3 * f, margin=1.15)
     st = make_state(gr, G, NU)
-    for _ in range(20):
-        nonsteady_step(st, F3, A, B, XI1, XI2, PHI, MU, DIST, TOL, 5000)
+    kk._set_pressure(st, F3, A, B, MU)
     r = st.rows
     jmin, jmax = kk._col_ranges(r[0], r[1], st.jlo, st.jhi, st.cilo, st.cihi)
-    q1, q2 = st.q1.copy(), st.q2.copy()
+    rng = np.random.default_rng(1)
+    inside = st.p > 0
+    q1 = rng.standard_normal(inside.shape) * inside
+    q2 = rng.standard_normal(inside.shape) * inside
     u1, u2 = np.zeros_like(q1), np.zeros_like(q2)
     t1, t2 = np.zeros_like(st.tu1), np.zeros_like(st.tu2)
+    o1, o2 = np.zeros_like(st.tu1), np.zeros_like(st.tu2)
+    m = int(inside.sum())
+    src = (q1, q2, r[0], r[1], st.jlo, st.jhi)
     cands = {
-        "dense restricted, row layout (reference)": lambda: kk._matvec(
-            st.K0, q1, q2, r[0], r[1], st.jlo, st.jhi, r[0], r[1], st.jlo, st.jhi, u1, u2),
-        "dense restricted, transposed (fast path)": lambda: kk._tproduct(
-            st.KT0, q1, q2, r[0], r[1], st.jlo, st.jhi, jmin, jmax, st.cilo, st.cihi, t1, t2),
+        "row": (kk._matvec, (st.K0, *src, r[0], r[1], st.jlo, st.jhi, u1, u2)),
+        "trans": (kk._tproduct, (st.KT0, *src, jmin, jmax, st.cilo, st.cihi, t1, t2)),
+        "fft": (kf.fft_tproduct, (st.Kf0, *src, jmin, jmax, st.cilo, st.cihi, st.fw, st.ff1,
+                                  st.ff2, o1, o2)),
     }
-    if kf.fft_matvec_numba is not None:
-        Kf = kf.kernel_fft(st.K0)
-        work = np.zeros((2 * gr.n1, 2 * gr.n2))
-        f1 = np.zeros((2 * gr.n1, gr.n2 + 1), complex)
-        f2 = f1.copy()
-        o1, o2 = np.zeros_like(q1), np.zeros_like(q2)
-        cands["rocket-fft in numba (allocating)"] = lambda: kf.fft_matvec_numba(
-            Kf, q1, q2, work, o1, o2)
-        cands["rocket-fft low-level, preallocated"] = lambda: kf.fft_matvec_numba_noalloc(
-            Kf, q1, q2, work, f1, f2, o1, o2)
-    res = {k: [] for k in cands}
-    for f in cands.values():
-        f()
-    for _ in range(5):  # interleaved
-        for k, f in cands.items():
-            t0 = time.process_time()
-            for _ in range(repeat):
-                f()
-            res[k].append((time.process_time() - t0) / repeat * 1e6)
-    print(f"\n# one product u = K q, {int(st.out[4])} elements in contact (median of 5 × {repeat})")
-    for k, v in res.items():
-        print(f"| {k} | {statistics.median(v):.0f} µs |")
+    res = {}
+    for k, (fn, args) in cands.items():
+        fn(*args)
+        t0 = time.process_time()
+        n = 0
+        while time.process_time() - t0 < budget_s or n < 3:
+            fn(*args)
+            n += 1
+        res[k] = (time.process_time() - t0) / n * 1e6
+    diff = max(np.abs(o1 - t1).max(), np.abs(o2 - t2).max()) / np.abs(t1).max()
+    L = st.fw.shape
+    rule = "FFT" if kk._fft_wins(st, m * m) else "dense"
+    print(f"| {f:g} | {gr.n1} × {gr.n2} | {L[0]} × {L[1]} | {m} | {res['row']:.1f} | "
+          f"{res['trans']:.1f} | {res['fft']:.1f} | {m * m / (L[0] * L[1]):.1f} | {rule} | "
+          f"{diff:.1e} |")
+
+
+def products(factors=(2.0, 1.0, 0.5, 0.25, 0.125), budget_s=0.3):
+    """One influence product u = K q on the contact, for the paper grid scaled by each factor
+    (dx = 0.25 mm × f rolling, dy = 1 mm × f lateral): the reference's dense restricted product
+    (row layout), the fast path's transposed one and the FFT product (rocket-fft in numba, the
+    size rule's alternative), the rule's choice and the products' difference (the calibration
+    of kalker.FFT_PAIRS_PER_POINT and FFT_PAIRS_OFFSET)."""
+    print("\n| grid factor | grid | transform | in contact | dense row layout µs | "
+          "dense transposed µs | FFT µs | pairs / transform point | rule takes | "
+          "max rel. diff |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for f in factors:
+        _products_at(f, budget_s)
+
+
+def _series_run(st, regime, k0, n):
+    """n steps of ``regime`` from step k0 on ``st`` (fast path, its solver as set); returns
+    (CPU ms/step, iterations/step: sweeps or influence products, Newton iterations/step,
+    CG iterations per Newton iteration)."""
+    from railsqueal.contact import kalker as kk
+
+    fac, af, ax = REGIMES[regime]
+    z = np.zeros((0, st.p.shape[0], st.p.shape[1]))
+    rec = np.zeros((1, 4))
+    newton = cg = 0.0
+    t = 0.0
+    sweeps = 0
+    for k in range(k0, k0 + n):
+        t0 = time.process_time()
+        sw = run_steps(st, True, k, 1, fac, af, ax, TOL, 100000, rec, z, z)
+        t += time.process_time() - t0
+        if sw < 0:
+            raise RuntimeError("solver failed")
+        sweeps += sw
+        newton += st.cgpar[kk.CG_LAST_NEWTON]
+        cg += st.cgpar[kk.CG_LAST_CG]
+    return t / n * 1e3, sweeps / n, newton / n, cg / max(newton, 1.0)
+
+
+def grid_series(factors=(1.0, 0.7, 0.5, 0.35, 0.25, 0.125), regimes=("const", "osc",
+                "osc03"), spin=300, steps=150, gs_max_elements=6000):
+    """Cost per step against the number of elements in contact N: the paper grid scaled by
+    each factor (dx = 0.25 mm × f rolling, dy = 1 mm × f lateral), the Gauss–Seidel sweeps
+    (CG_NEVER; up to ``gs_max_elements``) and the Newton–CG iteration (CG_ALWAYS) of the fast
+    path, both with the FFT size rule, from the same state after ``spin`` steps (Newton–CG),
+    ``steps`` timed steps (CPU time); the fitted exponent p of cost ∝ N^p over N ≥ 300."""
+    from railsqueal.contact import kalker as kk
+
+    print("\n| grid factor | grid | N in contact | regime | Gauss–Seidel ms/step | sweeps/step | "
+          "Newton–CG ms/step | products/step | Newton its/step | CG its/Newton |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    fits = {}
+    for f in factors:
+        gr = grid_for_ellipse(A, B, 0.25e-3 * f, 1e-3 * f, margin=1.15)
+        for regime in regimes:
+            st = make_state(gr, G, NU)
+            st.cgpar[kk.CG_MODE] = kk.CG_ALWAYS
+            fac, af, ax = REGIMES[regime]
+            z = np.zeros((0, gr.n1, gr.n2))
+            if run_steps(st, True, 0, spin, fac, af, ax, TOL, 100000, np.zeros((1, 4)), z,
+                         z) < 0:
+                raise RuntimeError(f"spin-up failed on grid factor {f}")
+            m = int(st.out[4])
+            gs = None
+            if m <= gs_max_elements:
+                st_gs = type(st)(*[x.copy() for x in st])
+                st_gs.cgpar[kk.CG_MODE] = kk.CG_NEVER
+                gs = _series_run(st_gs, regime, spin, steps)
+            cg = _series_run(st, regime, spin, steps)
+            fits.setdefault(("gs", regime), []).append((m, gs[0] if gs else None))
+            fits.setdefault(("cg", regime), []).append((m, cg[0]))
+            gs_txt = f"{gs[0]:.2f} | {gs[1]:.2f}" if gs else "— | —"
+            print(f"| {f:g} | {gr.n1} × {gr.n2} | {m} | {regime} | {gs_txt} | {cg[0]:.2f} | "
+                  f"{cg[1]:.1f} | {cg[2]:.2f} | {cg[3]:.1f} |", flush=True)
+    print("\nfitted exponent p of ms/step ∝ N^p (least squares in log-log, N ≥ 300):")
+    for (solver, regime), pts in fits.items():
+        pts = [(n, t) for n, t in pts if t is not None and n >= 300]
+        if len(pts) >= 2:
+            x = np.log([n for n, _ in pts])
+            y = np.log([t for _, t in pts])
+            p = np.polyfit(x, y, 1)[0]
+            name = "Gauss–Seidel" if solver == "gs" else "Newton–CG"
+            print(f"  {name:12s} {regime:6s} p = {p:.2f} (N = {pts[0][0]} … {pts[-1][0]})")
 
 
 def main():
@@ -163,10 +251,16 @@ def main():
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--compare", action="store_true",
                     help="record all tractions and report max |q_fast − q_ref| / (μ p_max)")
-    ap.add_argument("--products", action="store_true", help="time one influence product")
+    ap.add_argument("--products", action="store_true",
+                    help="time one influence product over the grid series")
+    ap.add_argument("--grid-series", action="store_true",
+                    help="cost per step of Gauss–Seidel and Newton–CG over the grid series")
     args = ap.parse_args()
     if args.products:
         products()
+        return
+    if args.grid_series:
+        grid_series()
         return
     regimes = list(REGIMES) if args.regime == "all" else [args.regime]
     impls = {"ref": [False], "fast": [True], "both": [False, True]}[args.impl]

@@ -72,6 +72,7 @@ discretisation:
 dynamics:
   contact_model: kalker
   tangential_tolerance: 1.0e-5
+  tangential_iteration: auto
   grid_margin: 1.5
   checkpoint_interval_s: 0.004
   modal_window_s: 0.002

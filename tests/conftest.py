@@ -6,6 +6,11 @@ from pathlib import Path
 
 import pytest
 
+# before any test module imports numba: railsqueal sets NUMBA_CACHE_DIR (keyed by the package's
+# sources, railsqueal/_env.py); with numba's default cache next to the sources, a cached caller
+# would keep running the old code of a callee edited in another module
+import railsqueal  # noqa: F401
+
 REPO_ROOT = Path(__file__).resolve().parents[1]
 TEST_CONFIG = REPO_ROOT / "config" / "test.yaml"
 PAPER_CONFIG = REPO_ROOT / "config" / "config.yaml"

@@ -494,8 +494,10 @@ def run_stability(cfg: Mapping, sim_id: str, output: str | Path, *, wheelset: st
     full, system, options, _, ws_datasets = _coupled_system(cfg, sim_id, wheelset, rail, curving)
     opts = stage.options(full.get("stability"))
     dt = float(full["discretisation"]["time_step_s"])
-    states, forces, steps = start_tangential(system, dt, float(opts["tangential_tolerance"]),
-                                             int(options.get("tangential_max_sweeps", 5000)))
+    states, forces, steps = start_tangential(
+        system, dt, float(opts["tangential_tolerance"]),
+        int(options.get("tangential_max_sweeps", 5000)),
+        iteration=str(options.get("tangential_iteration", "auto")))
     res, cpu = stage.run_analysis(system, states, dt, opts,
                                   float(full["discretisation"]["f_max_hz"]))
     labels = stage.wheel_mode_labels(ws_datasets)

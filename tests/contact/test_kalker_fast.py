@@ -120,34 +120,45 @@ def _check_equations(grid, rec, G=G, nu=NU):
     assert np.all((q1 * S1 + q2 * S2)[sl] <= 0)  # dissipation
 
 
+def _assert_same(ref, new, tol=1e-6):
+    """Tractions and forces within tol·μ p_max / tol·μ F3 at every step, the same stick/slip
+    partition except at elements within tol of the bound."""
+    for r, n in zip(ref, new, strict=True):
+        scale = r["args"][6] * max(r["p"].max(), 1.0)
+        assert np.abs(n["q1"] - r["q1"]).max() <= tol * scale
+        assert np.abs(n["q2"] - r["q2"]).max() <= tol * scale
+        fs = r["args"][6] * max(r["args"][0], 1.0)
+        assert np.abs(n["F"] - r["F"])[:2].max() <= tol * fs
+        g = r["args"][6] * r["p"]
+        margin = np.abs(np.hypot(r["q1"], r["q2"]) - g) > tol * scale
+        assert np.all((n["status"] == r["status"])[margin])
+
+
 @pytest.mark.parametrize("seed", [1, 2, 3, 4, 5, 6])
 def test_fast_equals_reference_on_random_sequences(seed):
     # 1e-6·μ·p_max at every step and element (measured ≤ 2e-9 at tol 1e-10)
     grid, steps = _sequence(seed, 30)
     ref = _run(grid, steps, fast=False)
     new = _run(grid, steps, fast=True)
-    for r, n in zip(ref, new, strict=True):
-        scale = r["args"][6] * max(r["p"].max(), 1.0)
-        assert np.abs(n["q1"] - r["q1"]).max() <= 1e-6 * scale
-        assert np.abs(n["q2"] - r["q2"]).max() <= 1e-6 * scale
-        fs = r["args"][6] * max(r["args"][0], 1.0)
-        assert np.abs(n["F"] - r["F"])[:2].max() <= 1e-6 * fs
-        # same stick/slip partition except at elements within 1e-6 of the bound
-        g = r["args"][6] * r["p"]
-        margin = np.abs(np.hypot(r["q1"], r["q2"]) - g) > 1e-6 * scale
-        assert np.all((n["status"] == r["status"])[margin])
+    _assert_same(ref, new)
     for n in new[::3]:
         _check_equations(grid, n)
 
 
-@pytest.mark.parametrize("fac", [0.3, 3.0])
-def test_partial_slip_with_spin_and_full_slip(fac):
-    # creepages × fac of Carter's saturation, with spin: partial slip (0.3) and full slip (3)
+def _spin_sequence(fac):
+    """Creepages × fac of Carter's saturation with spin, F3 ± 5 %: (grid, steps, μ)."""
     a, b, F, mu = 4e-3, 3e-3, 20e3, 0.35
     grid = grid_for_ellipse(a, b, a / 8, b / 6, margin=1.15)
     xs = 2 * mu * 3 * F / (2 * math.pi * a * b) * (1 - NU) / G
     steps = [(F * (1 + 0.05 * math.sin(0.4 * k)), a, b, fac * 0.6 * xs, fac * 0.8 * xs,
               fac * 0.3 * xs / a, mu, 0.4 * grid.dx) for k in range(25)]
+    return grid, steps, mu
+
+
+@pytest.mark.parametrize("fac", [0.3, 3.0])
+def test_partial_slip_with_spin_and_full_slip(fac):
+    # creepages × fac of Carter's saturation, with spin: partial slip (0.3) and full slip (3)
+    grid, steps, mu = _spin_sequence(fac)
     ref = _run(grid, steps, fast=False)
     new = _run(grid, steps, fast=True)
     for r, n in zip(ref, new, strict=True):
@@ -263,15 +274,23 @@ def test_tiny_patches():
 
 
 @pytest.mark.validate
-def test_fast_step_allocates_nothing_inside_numba():
+@pytest.mark.parametrize("setup", [
+    "",  # the default: the paper-size patch takes the sweeps and the FFT rule
+    "st.fftpar[kk.FFT_MODE] = kk.FFT_ALWAYS",  # every full product by FFT
+    "st.cgpar[kk.CG_MODE] = kk.CG_ALWAYS",  # Newton–CG on FFT products
+])
+def test_fast_step_allocates_nothing_inside_numba(setup):
     # numba's NRT allocation counter (NUMBA_NRT_STATS=1 at start-up, hence a subprocess):
     # 1 and 50 oscillating steps of the fast path cost the same number of allocations
     code = """
+import railsqueal
 import numba
 from numba.core.runtime import rtsys
+from railsqueal.contact import kalker as kk
 from railsqueal.contact.grid import grid_for_ellipse
 from railsqueal.contact.kalker import make_state, nonsteady_step
 st = make_state(grid_for_ellipse(3e-3, 3e-3, 0.25e-3, 0.5e-3, margin=1.2), 80e9, 0.28)
+SETUP
 @numba.njit
 def loop(st, n):
     for k in range(n):
@@ -282,7 +301,7 @@ loop(st, 1)
 s0 = rtsys.get_allocation_stats(); loop(st, 1); s1 = rtsys.get_allocation_stats()
 loop(st, 50); s2 = rtsys.get_allocation_stats()
 print(s1.alloc - s0.alloc, s2.alloc - s1.alloc)
-"""
+""".replace("SETUP", setup)
     env = dict(os.environ, NUMBA_NRT_STATS="1")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          check=True).stdout.split()

@@ -9,19 +9,24 @@ scipy.fft)."""
 import numpy as np
 import pytest
 
+from railsqueal.contact import kalker as kk
 from railsqueal.contact.kalker import make_state, nonsteady_resolve, nonsteady_step
 
 from .test_kalker_fast import NU, TIGHT, G, _check_equations, _copy, _sequence
 
 
+@pytest.mark.parametrize("solver", ["gauss-seidel", "newton-cg"])
 @pytest.mark.parametrize("seed", [1, 2, 3, 4])
-def test_resolve_equals_a_fresh_step_with_the_new_inputs(seed):
+def test_resolve_equals_a_fresh_step_with_the_new_inputs(seed, solver):
     """After 12 steps of a random sequence (loss of contact and re-contact for odd seeds), the
     step solved with perturbed inputs (F3 ± 3 %, creepages ± 10 %, then a second change) and
     then again with the final ones equals a fresh step with the final inputs to 1e-6 μ p_max
-    (solver tolerance 1e-10), and satisfies the discrete equations."""
+    (solver tolerance 1e-10), and satisfies the discrete equations; with either iteration of
+    the fast path (Gauss–Seidel sweeps or Newton–CG)."""
     grid, steps = _sequence(seed, 14)
     st = make_state(grid, G, NU)
+    if solver == "newton-cg":
+        st.cgpar[kk.CG_MODE] = kk.CG_ALWAYS
     for args in steps[:12]:
         assert nonsteady_step(st, *args, TIGHT, 200000) >= 0
     before = _copy(st)

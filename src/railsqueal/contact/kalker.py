@@ -46,6 +46,11 @@ test that is also relative to the step's traction increment, so that small oscil
 lost in the dead band of an absolute test (docs/theory/contact_kalker.md, "Fast non-steady
 step", item 6). The original implementation stays
 callable as :func:`nonsteady_step_reference`, the reference of tests/contact/test_kalker_fast.py.
+Its full influence products are made by FFT above a size rule (:mod:`kalker_fft`), and on
+patches of at least CG_MIN_ELEMENTS elements the sweeps give way to an active-set Newton
+iteration with FFT-preconditioned conjugate gradients on the same discrete problem
+(:mod:`kalker_cg`), whose cost grows like N^1.1–1.2 instead of N^1.6–1.9
+(docs/theory/contact_kalker.md, "FFT influence products", "Newton–CG iteration").
 
 Everything that runs per step is ``@numba.njit(cache=True)`` and works on preallocated arrays held
 by :class:`KalkerState` (a namedtuple of arrays, passable into user numba loops).
@@ -61,6 +66,11 @@ import numpy as np
 
 from railsqueal.contact.grid import ContactGrid, fill_hertz_pressure
 from railsqueal.contact.influence import fill_tangential_kernel
+from railsqueal.contact.kalker_cg import CG_SLOTS, newton_cg
+from railsqueal.contact.kalker_fft import fft_shape, inverse_symbol
+from railsqueal.contact.kalker_fft import fft_tproduct as _fft_tproduct
+from railsqueal.contact.kalker_fft import kernel_fft_into as _kernel_fft
+from railsqueal.contact.kalker_local import local_solve as _local
 from railsqueal.contact.types import ADHESION, OUTSIDE, SLIP, TangentialSolution
 
 #: over-relaxation factor of the non-steady / shift sweeps (benchmarks/bench_contact.py)
@@ -102,6 +112,39 @@ FAST_OMEGA = 1.0
 _EXT_OVER_FLOOR = 10.0
 #: steps between full recomputations of u = A q when the warm start reuses it
 _REFRESH = 64
+#: fast path: a full influence product (u = A q, h = K_Δ q') is made by FFT (zero-padded real
+#: transforms of L1 × L2 ≥ (2n1 − 1) × (2n2 − 1) points, rocket-fft's DUCC0 inside numba) when
+#: the dense product's element pairs (sources × observation points) exceed
+#: FFT_PAIRS_OFFSET + FFT_PAIRS_PER_POINT × L1·L2, and by the dense restricted product
+#: otherwise: the measured costs are ≈ 0.75 ns per pair against ≈ 15 µs + 13 ns per transform
+#: point (benchmarks/bench_nonsteady.py --products; docs/benchmarks.md). A deterministic rule:
+#: the same inputs take the same path.
+FFT_PAIRS_PER_POINT = 17.0
+FFT_PAIRS_OFFSET = 2.0e4
+# indices into KalkerState.fftpar
+FFT_MODE, FFT_SHIFT, FFT_RATIO, FFT_OFFSET, FFT_COUNT = range(5)
+#: KalkerState.fftpar[FFT_MODE]: choose by size (default), always dense, always FFT
+FFT_AUTO, FFT_NEVER, FFT_ALWAYS = -1.0, 0.0, 1.0
+#: fast path: the transient step is solved by the active-set Newton–CG iteration on FFT
+#: products (railsqueal.contact.kalker_cg) instead of the Gauss–Seidel sweeps when at least
+#: CG_MIN_ELEMENTS elements are in contact: the crossover lies between 304 (the paper grid,
+#: where the sweeps are faster in two of three regimes) and 642 elements (Newton–CG faster in
+#: all; benchmarks/bench_nonsteady.py --grid-series, docs/benchmarks.md)
+CG_MIN_ELEMENTS = 500
+#: Newton iterations and CG iterations per Newton iteration of that solver
+CG_MAX_NEWTON = 30
+CG_MAX_CG = 400
+#: its preconditioner: the inverse of the kernel's circulant by FFT (kalker_fft.inverse_symbol;
+#: CG iterations independent of the grid, tests/contact/test_kalker_cg.py) or the diagonal
+CG_PRECOND_FFT, CG_PRECOND_DIAGONAL = 1.0, 0.0
+#: ... and its slip prediction (1: elements whose best response slips are put on their bound
+#: before each Newton step, kept when the energy does not increase; 0: off)
+CG_PREDICT_SLIP = 1.0
+# indices into KalkerState.cgpar
+CG_MODE, CG_MIN, CG_NEWTON, CG_CG, CG_PRECOND, CG_PREDICT, CG_LAST_NEWTON, CG_LAST_CG, \
+    CG_LAST_PRODUCTS, CG_LAST_CHANGE, CG_FALLBACKS = range(11)
+#: KalkerState.cgpar[CG_MODE]: choose by size (default), always Gauss–Seidel, always Newton–CG
+CG_AUTO, CG_NEVER, CG_ALWAYS = -1.0, 0.0, 1.0
 
 # indices into KalkerState.fpar
 _DX, _DY, _G, _NU, _SHIFT = 0, 1, 2, 3, 4
@@ -143,6 +186,19 @@ KalkerState = namedtuple(
         "fastpar",  # float64[7]: tuning of the fast path, FP_* indices (defaults FAST_*)
         "hq1", "hq2",  # (n1, n2) source traction of the h held in th1/th2
         "hset",  # int64 (4 + 2 n1,): valid, ilo, ihi, steps since a full product, jlo, jhi of th
+        # --- FFT products of the fast path (appended; see _full_product) ---
+        "Kf0",  # complex (3, L1, L2//2 + 1): rfft2 of K0 zero-padded to (L1, L2)
+        "Kfs",  # complex (3, L1, L2//2 + 1): rfft2 of Ks (shift fftpar[FFT_SHIFT])
+        "fw",  # (L1, L2) real work array of the transforms
+        "ff1", "ff2",  # complex (L1, L2//2 + 1) work arrays
+        "fftpar",  # float64[5]: mode (FFT_AUTO/NEVER/ALWAYS), shift of Kfs (nan: not filled),
+        #            the size rule's pairs per transform point and offset, FFT products made
+        # --- Newton–CG solver of the fast path (appended; see _cg_solve) ---
+        "cgw",  # (CG_SLOTS, n1, n2) work arrays of railsqueal.contact.kalker_cg
+        "Kinv",  # complex (3, L1, L2//2 + 1): the clipped inverse symbol (preconditioner)
+        "cgpar",  # float64[10]: mode, min elements, max Newton, max CG per Newton,
+        #           preconditioner, the last solve's Newton and CG iterations, products and
+        #           last change, fallbacks
     ],
 )
 
@@ -157,6 +213,7 @@ def make_state(grid: ContactGrid, G: float, nu: float) -> KalkerState:
     if not (0.0 <= nu <= 0.5):
         raise ValueError(f"nu={nu!r}: expected Poisson's ratio in [0, 0.5]")
     n1, n2 = grid.n1, grid.n2
+    L1, L2 = fft_shape(n1, n2)
     z = lambda: np.zeros((n1, n2))  # noqa: E731
     zt = lambda: np.zeros((n2, n1))  # noqa: E731
     st = KalkerState(
@@ -181,9 +238,21 @@ def make_state(grid: ContactGrid, G: float, nu: float) -> KalkerState:
                           FAST_OMEGA, FAST_ADAPT, FAST_TOL_INC, FAST_TOL_FLOOR],
                          dtype=np.float64),
         hq1=z(), hq2=z(), hset=np.zeros(4 + 2 * n1, dtype=np.int64),
+        Kf0=np.zeros((3, L1, L2 // 2 + 1), dtype=np.complex128),
+        Kfs=np.zeros((3, L1, L2 // 2 + 1), dtype=np.complex128),
+        fw=np.zeros((L1, L2)),
+        ff1=np.zeros((L1, L2 // 2 + 1), dtype=np.complex128),
+        ff2=np.zeros((L1, L2 // 2 + 1), dtype=np.complex128),
+        fftpar=np.array([FFT_AUTO, np.nan, FFT_PAIRS_PER_POINT, FFT_PAIRS_OFFSET, 0.0]),
+        cgw=np.zeros((CG_SLOTS, n1, n2)),
+        Kinv=np.zeros((3, L1, L2 // 2 + 1), dtype=np.complex128),
+        cgpar=np.array([CG_AUTO, CG_MIN_ELEMENTS, CG_MAX_NEWTON, CG_MAX_CG, CG_PRECOND_FFT,
+                        CG_PREDICT_SLIP, 0.0, 0.0, 0.0, 0.0, 0.0]),
     )
     fill_tangential_kernel(n1, n2, grid.dx, grid.dy, G, nu, 0.0, st.K0)
     _transpose_kernel(st.K0, st.KT0)
+    _kernel_fft(st.K0, st.fw, st.Kf0)
+    st.Kinv[...] = inverse_symbol(st.K0, (L1, L2))
     return st
 
 
@@ -248,37 +317,6 @@ def _matvec(K, q1, q2, silo, sihi, sjlo, sjhi, oilo, oihi, ojlo, ojhi, out1, out
                 for j in range(ojlo[i], ojhi[i]):
                     out1[i, j] += k11[j + o] * d1 + k12[j + o] * d2
                     out2[i, j] += k12[j + o] * d1 + k22[j + o] * d2
-
-
-@numba.njit(cache=True)
-def _local(r1, r2, a11, a22, g):
-    """Solve the element problem S = r + diag(a) q, |q| ≤ g, q = −g S/|S| if S ≠ 0.
-
-    Returns (q1, q2, S1, S2, slip flag). Adhesion: q = −r/a if |q| ≤ g. Slip: q_k = −g r_k /
-    (σ + a_k g) with σ = |S| the root of Σ r_k²/(σ + a_k g)² = 1, found by Newton from
-    σ0 = max(0, |r| − g·max a), which approaches the root monotonically (convex, decreasing).
-    """
-    t1 = -r1 / a11
-    t2 = -r2 / a22
-    if t1 * t1 + t2 * t2 <= g * g:
-        return t1, t2, 0.0, 0.0, False
-    rn = math.sqrt(r1 * r1 + r2 * r2)
-    am = a11 if a11 > a22 else a22
-    sig = rn - g * am
-    if sig < 0.0:
-        sig = 0.0
-    for _ in range(50):
-        e1 = 1.0 / (sig + a11 * g)
-        e2 = 1.0 / (sig + a22 * g)
-        f = r1 * r1 * e1 * e1 + r2 * r2 * e2 * e2 - 1.0
-        df = -2.0 * (r1 * r1 * e1 * e1 * e1 + r2 * r2 * e2 * e2 * e2)
-        step = -f / df
-        sig += step
-        if abs(step) <= 1e-14 * (sig + 1e-300):
-            break
-    e1 = 1.0 / (sig + a11 * g)
-    e2 = 1.0 / (sig + a22 * g)
-    return -g * r1 * e1, -g * r2 * e2, r1 * sig * e1, r2 * sig * e2, True
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -717,6 +755,40 @@ def _tproduct(KT, q1, q2, silo, sihi, sjlo, sjhi, jmin, jmax, cilo, cihi, tu1, t
 
 
 @numba.njit(cache=True)
+def _count_sources(ilo, ihi, jlo, jhi):
+    m = 0
+    for i in range(ilo, ihi):
+        if jhi[i] > jlo[i]:
+            m += jhi[i] - jlo[i]
+    return m
+
+
+@numba.njit(cache=True)
+def _fft_wins(st, pairs):
+    """Whether a product of ``pairs`` element pairs is made by FFT (KalkerState.fftpar)."""
+    mode = st.fftpar[FFT_MODE]
+    if mode == FFT_NEVER:
+        return False
+    if mode == FFT_ALWAYS:
+        return True
+    return pairs > st.fftpar[FFT_OFFSET] + st.fftpar[FFT_RATIO] * st.fw.shape[0] * st.fw.shape[1]
+
+
+@numba.njit(cache=True)
+def _full_product(st, ilo, ihi, jmin, jmax):
+    """tu = A q (st.q1/q2 on the current contact) on the current contact, transposed: by FFT or
+    by the dense restricted product, whichever the size rule takes."""
+    m = _count_sources(ilo, ihi, st.jlo, st.jhi)
+    if _fft_wins(st, m * m):
+        _fft_tproduct(st.Kf0, st.q1, st.q2, ilo, ihi, st.jlo, st.jhi, jmin, jmax, st.cilo,
+                      st.cihi, st.fw, st.ff1, st.ff2, st.tu1, st.tu2)
+        st.fftpar[FFT_COUNT] += 1.0
+    else:
+        _tproduct(st.KT0, st.q1, st.q2, ilo, ihi, st.jlo, st.jhi, jmin, jmax, st.cilo,
+                  st.cihi, st.tu1, st.tu2)
+
+
+@numba.njit(cache=True)
 def _relax(KT0, a11, a22, g, i, j, jmin, jmax, cilo, cihi, w1, w2, th1, th2, tq1, tq2, tu1,
            tu2, s1, s2, status, skip, omega):
     """Element (i, j) of a Gauss–Seidel sweep: exact local solve, scatter of its change when
@@ -880,6 +952,14 @@ def _shifted_kernel(st, n1, n2, distance):
 
 
 @numba.njit(cache=True)
+def _shifted_kernel_fft(st):
+    """Kfs = rfft2 of the shifted kernel, when it is not that of the current shift."""
+    if st.fftpar[FFT_SHIFT] != st.fpar[_SHIFT]:
+        _kernel_fft(st.Ks, st.fw, st.Kfs)
+        st.fftpar[FFT_SHIFT] = st.fpar[_SHIFT]
+
+
+@numba.njit(cache=True)
 def _fast_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, jmax):
     """The fast path's Gauss–Seidel from the start traction in st.tq/tu (transposed), the
     solution copied back to the row layout; returns (sweeps, last change)."""
@@ -898,6 +978,70 @@ def _fast_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin,
             st.h1[i, j] = st.th1[j, i]
             st.h2[i, j] = st.th2[j, i]
     return it, dmax
+
+
+@numba.njit(cache=True)
+def _cg_wins(st, ilo, ihi):
+    """Whether the fast path's step is solved by Newton–CG (KalkerState.cgpar)."""
+    mode = st.cgpar[CG_MODE]
+    if mode == CG_NEVER:
+        return False
+    if mode == CG_ALWAYS:
+        return ihi > ilo
+    return _count_sources(ilo, ihi, st.jlo, st.jhi) >= st.cgpar[CG_MIN]
+
+
+@numba.njit(cache=True)
+def _cg_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, jmax):
+    """The fast step by the Newton–CG iteration from the warm start in st.q1/q2 (h in the
+    transposed th): rigid slip, h in the row layout, :func:`kalker_cg.newton_cg`; if it does
+    not converge within its budget, the Gauss–Seidel sweeps of :func:`_fast_solve` from where
+    it stopped (counted in cgpar[CG_FALLBACKS]). Returns (influence products + sweeps, last
+    change, converged); the transposed work copies tq, tu hold q and u on return."""
+    _rigid_slip(n1, n2, st.fpar[_DX], st.fpar[_DY], xi1, xi2, phi, distance, ilo, ihi,
+                st.jlo, st.jhi, st.w1, st.w2)
+    for i in range(ilo, ihi):
+        for j in range(st.jlo[i], st.jhi[i]):
+            st.h1[i, j] = st.th1[j, i]
+            st.h2[i, j] = st.th2[j, i]
+    a11 = st.K0[0, n1 - 1, n2 - 1]
+    a22 = st.K0[2, n1 - 1, n2 - 1]
+    fp = st.fastpar
+    fft_pre = st.cgpar[CG_PRECOND] == CG_PRECOND_FFT
+    ok = newton_cg(st.Kf0, st.Kinv, fft_pre, a11, a22, ilo, ihi, st.jlo, st.jhi, st.fw, st.ff1,
+                   st.ff2, st.w1, st.w2, st.h1, st.h2, st.g, st.q1, st.q2, st.u1, st.u2,
+                   st.qp1, st.qp2, st.s1, st.s2, st.status, st.cgw, tol, fp[FP_TOL_INC],
+                   _stop_floor(fp, tol), int(st.cgpar[CG_NEWTON]), int(st.cgpar[CG_CG]),
+                   st.cgpar[CG_PREDICT] != 0.0, st.cgpar[CG_LAST_NEWTON:])
+    st.fftpar[FFT_COUNT] += st.cgpar[CG_LAST_PRODUCTS]
+    for i in range(n1):
+        for j in range(n2):
+            st.tq1[j, i] = st.q1[i, j]
+            st.tq2[j, i] = st.q2[i, j]
+    for i in range(ilo, ihi):
+        for j in range(st.jlo[i], st.jhi[i]):
+            st.tu1[j, i] = st.u1[i, j]
+            st.tu2[j, i] = st.u2[i, j]
+    work = int(st.cgpar[CG_LAST_PRODUCTS])
+    dmax = st.cgpar[CG_LAST_CHANGE]
+    if ok:
+        return work, dmax, True
+    st.cgpar[CG_FALLBACKS] += 1.0
+    it, dmax = _fast_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin,
+                           jmax)
+    return work + it, dmax, it < maxit
+
+
+@numba.njit(cache=True)
+def _cg_step(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, jmax, clipped):
+    """The rest of a fast step once its Newton–CG solve is chosen: :func:`_cg_solve`, then
+    the validity flags, totals and return code as the Gauss–Seidel path."""
+    it, dmax, ok = _cg_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin,
+                             jmax)
+    st.rows[4] = 1  # u = A q on the current contact
+    st.rows[5] = 0
+    _totals(st, 1.0 / distance)
+    return _finish(st, it, dmax, clipped, ok)
 
 
 @numba.njit(cache=True)
@@ -926,6 +1070,9 @@ def nonsteady_step(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
     # h = K_Δ q' (previous traction, previous contact) at the current contact
     _shifted_product(st, jmin, jmax)
     reuse = _warm_start(st, tol)
+    if _cg_wins(st, ilo, ihi):
+        return _cg_step(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, jmax,
+                        clipped)
     for i in range(n1):
         for j in range(n2):
             st.tq1[j, i] = st.q1[i, j]
@@ -937,8 +1084,7 @@ def nonsteady_step(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
                 st.tu2[j, i] = st.u2[i, j]
         st.rows[5] += 1
     else:
-        _tproduct(st.KT0, st.q1, st.q2, ilo, ihi, st.jlo, st.jhi, jmin, jmax, st.cilo,
-                  st.cihi, st.tu1, st.tu2)
+        _full_product(st, ilo, ihi, jmin, jmax)
         st.rows[5] = 0
     it, dmax = _fast_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin,
                            jmax)
@@ -982,8 +1128,10 @@ def nonsteady_resolve(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
         for j in range(n2):
             st.q1[i, j] = st.tq1[j, i]
             st.q2[i, j] = st.tq2[j, i]
-    _tproduct(st.KT0, st.q1, st.q2, ilo, ihi, st.jlo, st.jhi, jmin, jmax, st.cilo, st.cihi,
-              st.tu1, st.tu2)
+    if _cg_wins(st, ilo, ihi):
+        return _cg_step(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, jmax,
+                        clipped)
+    _full_product(st, ilo, ihi, jmin, jmax)
     st.rows[5] = 0
     it, dmax = _fast_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin,
                            jmax)
@@ -997,7 +1145,9 @@ def _shifted_product(st, jmin, jmax):
     """th = K_Δ q' on the current contact (transposed). Incremental when the h of an earlier
     fast step is still at hand for the same observation set and shift: th += K_Δ (q' − hq),
     scattering only the elements whose traction changed (hq: the source of the h held); a
-    full product otherwise and at least every _REFRESH steps (rounding drift)."""
+    full product otherwise and at least every _REFRESH steps (rounding drift). The full product
+    is by FFT when the size rule (:func:`_fft_wins`) takes it, and then also in place of an
+    incremental one whose scatters would cost more."""
     n1, n2 = st.p.shape
     ilo = st.rows[0]
     ihi = st.rows[1]
@@ -1008,6 +1158,17 @@ def _shifted_product(st, jmin, jmax):
             if hs[4 + i] != st.jlo[i] or hs[4 + n1 + i] != st.jhi[i]:
                 same = False
                 break
+    m_obs = _count_sources(ilo, ihi, st.jlo, st.jhi)
+    if same:
+        # the incremental product scatters the sources that changed; by FFT a full product
+        # when that is cheaper by the size rule
+        changed = 0
+        for i in range(n1):
+            for j in range(n2):
+                if st.qp1[i, j] != st.hq1[i, j] or st.qp2[i, j] != st.hq2[i, j]:
+                    changed += 1
+        if _fft_wins(st, changed * m_obs):
+            same = False
     if same:
         hs[3] += 1
         for i in range(n1):
@@ -1018,8 +1179,15 @@ def _shifted_product(st, jmin, jmax):
                     _tscatter(st.KTs, d1, d2, i, j, jmin, jmax, st.cilo, st.cihi, st.th1,
                               st.th2)
     else:
-        _tproduct(st.KTs, st.qp1, st.qp2, st.rows[2], st.rows[3], st.pjlo, st.pjhi, jmin,
-                  jmax, st.cilo, st.cihi, st.th1, st.th2)
+        m_src = _count_sources(st.rows[2], st.rows[3], st.pjlo, st.pjhi)
+        if _fft_wins(st, m_src * m_obs):
+            _shifted_kernel_fft(st)
+            _fft_tproduct(st.Kfs, st.qp1, st.qp2, st.rows[2], st.rows[3], st.pjlo, st.pjhi,
+                          jmin, jmax, st.cilo, st.cihi, st.fw, st.ff1, st.ff2, st.th1, st.th2)
+            st.fftpar[FFT_COUNT] += 1.0
+        else:
+            _tproduct(st.KTs, st.qp1, st.qp2, st.rows[2], st.rows[3], st.pjlo, st.pjhi, jmin,
+                      jmax, st.cilo, st.cihi, st.th1, st.th2)
         hs[0] = 1
         hs[1] = ilo
         hs[2] = ihi

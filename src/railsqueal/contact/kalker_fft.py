@@ -1,17 +1,31 @@
-"""FFT evaluation of the Toeplitz influence products (alternative to the dense restricted one).
+"""FFT evaluation of the Toeplitz influence products of the tangential solvers (issue 15).
 
-u_I = Σ_J K(I − J) q_J is a 2D linear convolution of the compact kernel K (2n1−1 × 2n2−1) with
-q (n1 × n2); with both zero-padded to (2n1, 2n2) the circular convolution equals the linear one
-on the entries u_I = conv[i + n1 − 1, j + n2 − 1] (no wrap-around since 2n1 ≥ (2n1−1)+n1−1−(n1−1)).
-Used by ``benchmarks/bench_contact.py`` to decide between FFT and the dense product restricted
-to the elements in contact (kalker._matvec). ``scipy.fft`` outside numba; inside numba only
-with the optional ``rocket-fft`` package (``fft_matvec_numba`` is ``None`` without it).
+u_I = Σ_J K(I − J) q_J is a 2D linear convolution of the compact kernel K (2n1−1 × 2n2−1,
+offset n − 1) with q (n1 × n2). With both zero-padded to L1 × L2, L ≥ 2n − 1, the circular
+convolution equals the linear one on the entries u_I = conv[i + n1 − 1, j + n2 − 1]: the
+linear convolution spans indices 0 … 3n − 3, and for an entry k ∈ [n − 1, 2n − 2] the aliases
+k ± L fall outside it (k + L ≥ 3n − 2, k − L ≤ −1). L is the smallest 2-3-5-smooth length
+(``scipy.fft.next_fast_len``): 53 × 10 elements transform on 108 × 20 points, not on the prime
+factor 53 of 2n.
+
+Two implementations:
+
+* ``kernel_fft`` / ``fft_matvec`` — scipy.fft outside numba, an independent check of the
+  products in the tests (tests/contact/test_kalker_fast.py, test_kalker_fft.py);
+* ``kernel_fft_into`` / ``fft_tproduct`` / ``fft_product`` — inside numba with rocket-fft's
+  low-level DUCC0 transforms into preallocated arrays (no numba allocation; DUCC0 may use
+  scratch memory of its own; one thread), used by the solvers' fast paths when the size rule of
+  :mod:`railsqueal.contact.kalker` takes them.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import scipy.fft
+from rocket_fft import lowlevel as _fft
+
+_AXES = np.array([0, 1], dtype=np.int64)
 
 
 def kernel_fft(K: np.ndarray) -> np.ndarray:
@@ -24,7 +38,7 @@ def kernel_fft(K: np.ndarray) -> np.ndarray:
 
 
 def fft_matvec(Kf: np.ndarray, q1: np.ndarray, q2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(u1, u2) = K q on the whole grid with scipy.fft."""
+    """(u1, u2) = K q on the whole grid with scipy.fft (Kf from :func:`kernel_fft`)."""
     n1, n2 = q1.shape
     shape = (2 * n1, 2 * n2)
     f1 = scipy.fft.rfft2(q1, s=shape)
@@ -34,54 +48,118 @@ def fft_matvec(Kf: np.ndarray, q1: np.ndarray, q2: np.ndarray) -> tuple[np.ndarr
     return u1[n1 - 1:2 * n1 - 1, n2 - 1:2 * n2 - 1], u2[n1 - 1:2 * n1 - 1, n2 - 1:2 * n2 - 1]
 
 
-try:  # pragma: no cover - optional dependency
-    import numba
-    import rocket_fft  # noqa: F401  (registers numpy.fft for numba)
+def fft_shape(n1: int, n2: int) -> tuple[int, int]:
+    """Transform size (L1, L2) of the numba FFT products on an n1 × n2 grid: the smallest fast
+    lengths ≥ 2n − 1."""
+    return (scipy.fft.next_fast_len(2 * n1 - 1, real=True),
+            scipy.fft.next_fast_len(2 * n2 - 1, real=True))
 
-    @numba.njit(cache=False)
-    def fft_matvec_numba(Kf, q1, q2, work, out1, out2):
-        """In-numba version (rocket-fft); ``work`` is a (2n1, 2n2) float buffer."""
-        n1, n2 = q1.shape
-        work[:, :] = 0.0
-        work[:n1, :n2] = q1
-        f1 = np.fft.rfft2(work)
-        work[:n1, :n2] = q2
-        f2 = np.fft.rfft2(work)
-        u1 = np.fft.irfft2(Kf[0] * f1 + Kf[1] * f2, s=work.shape)
-        u2 = np.fft.irfft2(Kf[1] * f1 + Kf[2] * f2, s=work.shape)
-        out1[:, :] = u1[n1 - 1:2 * n1 - 1, n2 - 1:2 * n2 - 1]
-        out2[:, :] = u2[n1 - 1:2 * n1 - 1, n2 - 1:2 * n2 - 1]
 
-    from rocket_fft import lowlevel as _ll
+#: eigenvalues of the kernel's symbol below this fraction of the largest are raised to it in
+#: the inverse (the symbol of the zero-padded compact kernel dips to ≈ −1e-15 of its maximum at
+#: a few frequencies; the clipped inverse is symmetric positive definite)
+INVERSE_CLIP = 1e-3
 
-    _AXES = np.array([0, 1], dtype=np.int64)
 
-    @numba.njit(cache=False)
-    def fft_matvec_numba_noalloc(Kf, q1, q2, work, f1, f2, out1, out2):
-        """Allocation-free variant (rocket-fft's low-level r2c/c2r into caller arrays, one
-        thread): ``work`` (2n1, 2n2) float, ``f1``/``f2`` (2n1, n2 + 1) complex buffers.
+def inverse_symbol(K: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """The transform (as ``kernel_fft_into`` lays it out, for :func:`fft_product`) of the inverse
+    of the circulant operator whose kernel is K zero-padded to ``shape``: per frequency the
+    inverse of the real symmetric 2 × 2 symbol, its eigenvalues clipped below INVERSE_CLIP of
+    the largest. ``fft_product`` with it applies C⁻¹ on the periodic L1 × L2 grid to the
+    sources: the preconditioner of the Newton–CG solver (:mod:`railsqueal.contact.kalker_cg`),
+    after Vollebregt's FFT-based preconditioner of the normal problem (2014, J. Comput. Phys.
+    257, 333–351), here for the tangential 2 × 2 kernel."""
+    _, m1, m2 = K.shape
+    n1, n2 = (m1 + 1) // 2, (m2 + 1) // 2
+    L1, L2 = shape
+    pad = np.zeros((3, L1, L2))
+    pad[:, :m1, :m2] = K
+    # centred at offset 0: the symbol of an even (K11, K22) / odd-odd (K12) kernel is real
+    centred = np.roll(pad, (-(n1 - 1), -(n2 - 1)), axis=(1, 2))
+    S = scipy.fft.rfft2(centred, axes=(1, 2)).real
+    s11, s12, s22 = S
+    half = 0.5 * (s11 - s22)
+    rad = np.hypot(half, s12)
+    lmax = 0.5 * (s11 + s22) + rad
+    lmin = 0.5 * (s11 + s22) - rad
+    floor = INVERSE_CLIP * lmax.max()
+    lmax = np.maximum(lmax, floor)
+    lmin = np.maximum(lmin, floor)
+    theta = 0.5 * np.arctan2(s12, half)  # eigenvector (cos θ, sin θ) of lmax
+    c, s = np.cos(theta), np.sin(theta)
+    inv = np.stack([c * c / lmax + s * s / lmin, c * s * (1 / lmax - 1 / lmin),
+                    s * s / lmax + c * c / lmin])
+    # the layout of kernel_fft_into: the kernel's origin at index n − 1, read back there
+    k1 = np.arange(L1)[:, None]
+    k2 = np.arange(L2 // 2 + 1)[None, :]
+    phase = np.exp(-2j * np.pi * (k1 * (n1 - 1) / L1 + k2 * (n2 - 1) / L2))
+    return inv * phase
 
-        No numba (NRT) allocation; the FFT library may still use its own scratch memory.
-        Measured slower than the transposed direct product of kalker.py on the paper grid
-        (benchmarks/bench_nonsteady.py --products)."""
-        n1, n2 = q1.shape
-        m = work.shape[0] * work.shape[1]
-        work[:, :] = 0.0
-        work[:n1, :n2] = q1
-        _ll.r2c(work, f1, _AXES, True, 1.0, 1)
-        work[:n1, :n2] = q2
-        _ll.r2c(work, f2, _AXES, True, 1.0, 1)
-        for a in range(f1.shape[0]):
-            for b in range(f1.shape[1]):
-                x1 = f1[a, b]
-                x2 = f2[a, b]
-                f1[a, b] = Kf[0, a, b] * x1 + Kf[1, a, b] * x2
-                f2[a, b] = Kf[1, a, b] * x1 + Kf[2, a, b] * x2
-        _ll.c2r(f1, work, _AXES, False, 1.0 / m, 1)
-        out1[:, :] = work[n1 - 1:2 * n1 - 1, n2 - 1:2 * n2 - 1]
-        _ll.c2r(f2, work, _AXES, False, 1.0 / m, 1)
-        out2[:, :] = work[n1 - 1:2 * n1 - 1, n2 - 1:2 * n2 - 1]
 
-except ImportError:  # pragma: no cover
-    fft_matvec_numba = None
-    fft_matvec_numba_noalloc = None
+@numba.njit(cache=True)
+def kernel_fft_into(K, fw, Kf):
+    """Kf[c] = rfft2 of K[c] (3, 2n1 − 1, 2n2 − 1) zero-padded to fw's shape (L1, L2)."""
+    m1 = K.shape[1]
+    m2 = K.shape[2]
+    for c in range(3):
+        fw[:, :] = 0.0
+        fw[:m1, :m2] = K[c]
+        _fft.r2c(fw, Kf[c], _AXES, True, 1.0, 1)
+
+
+@numba.njit(cache=True)
+def _forward(Kf, q1, q2, silo, sihi, sjlo, sjhi, fw, f1, f2):
+    """f = K̂ · FFT(q on the sources [silo, sihi) × [sjlo, sjhi)), both components."""
+    fw[:, :] = 0.0
+    for i in range(silo, sihi):
+        for j in range(sjlo[i], sjhi[i]):
+            fw[i, j] = q1[i, j]
+    _fft.r2c(fw, f1, _AXES, True, 1.0, 1)
+    for i in range(silo, sihi):
+        for j in range(sjlo[i], sjhi[i]):
+            fw[i, j] = q2[i, j]
+    _fft.r2c(fw, f2, _AXES, True, 1.0, 1)
+    for a in range(f1.shape[0]):
+        for b in range(f1.shape[1]):
+            x1 = f1[a, b]
+            x2 = f2[a, b]
+            f1[a, b] = Kf[0, a, b] * x1 + Kf[1, a, b] * x2
+            f2[a, b] = Kf[1, a, b] * x1 + Kf[2, a, b] * x2
+
+
+@numba.njit(cache=True)
+def fft_tproduct(Kf, q1, q2, silo, sihi, sjlo, sjhi, jmin, jmax, cilo, cihi, fw, f1, f2, tu1,
+                 tu2):
+    """tu = K q on the observation columns [jmin, jmax) × rows [cilo, cihi) in the transposed
+    layout tu[j, i] (as ``kalker._tproduct``), q (row layout) on the sources."""
+    n1 = q1.shape[0]
+    n2 = q1.shape[1]
+    _forward(Kf, q1, q2, silo, sihi, sjlo, sjhi, fw, f1, f2)
+    scale = 1.0 / (fw.shape[0] * fw.shape[1])
+    _fft.c2r(f1, fw, _AXES, False, scale, 1)
+    for j in range(jmin, jmax):
+        for i in range(cilo[j], cihi[j]):
+            tu1[j, i] = fw[i + n1 - 1, j + n2 - 1]
+    _fft.c2r(f2, fw, _AXES, False, scale, 1)
+    for j in range(jmin, jmax):
+        for i in range(cilo[j], cihi[j]):
+            tu2[j, i] = fw[i + n1 - 1, j + n2 - 1]
+
+
+@numba.njit(cache=True)
+def fft_product(Kf, q1, q2, silo, sihi, sjlo, sjhi, oilo, oihi, ojlo, ojhi, fw, f1, f2, out1,
+                out2):
+    """out = K q on the observation rows [oilo, oihi) × [ojlo, ojhi) in the row layout (as
+    ``kalker._matvec``), q on the sources."""
+    n1 = q1.shape[0]
+    n2 = q1.shape[1]
+    _forward(Kf, q1, q2, silo, sihi, sjlo, sjhi, fw, f1, f2)
+    scale = 1.0 / (fw.shape[0] * fw.shape[1])
+    _fft.c2r(f1, fw, _AXES, False, scale, 1)
+    for i in range(oilo, oihi):
+        for j in range(ojlo[i], ojhi[i]):
+            out1[i, j] = fw[i + n1 - 1, j + n2 - 1]
+    _fft.c2r(f2, fw, _AXES, False, scale, 1)
+    for i in range(oilo, oihi):
+        for j in range(ojlo[i], ojhi[i]):
+            out2[i, j] = fw[i + n1 - 1, j + n2 - 1]

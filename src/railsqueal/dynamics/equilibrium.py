@@ -26,7 +26,16 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from railsqueal.contact.kalker import OUT_F1, OUT_F2, make_state, nonsteady_step
+from railsqueal.contact.kalker import (
+    CG_ALWAYS,
+    CG_AUTO,
+    CG_MODE,
+    CG_NEVER,
+    OUT_F1,
+    OUT_F2,
+    make_state,
+    nonsteady_step,
+)
 
 __all__ = ["Equilibrium", "start_tangential", "solve_equilibrium", "contact_force_vector"]
 
@@ -77,11 +86,22 @@ def _until_stationary(system, dt: float, step, what: str, max_steps: int, rtol: 
     return forces, steps
 
 
+#: dynamics.tangential_iteration → KalkerState.cgpar[CG_MODE] (contact/kalker.py)
+TANGENTIAL_ITERATIONS = {"auto": CG_AUTO, "gauss_seidel": CG_NEVER, "newton_cg": CG_ALWAYS}
+
+
 def start_tangential(system, dt: float, tol: float, maxit: int, *, max_steps: int = 20000,
-                     rtol: float = 1e-10):
+                     rtol: float = 1e-10, iteration: str = "auto"):
     """Kalker states at frozen quasi-static inputs, stepped until stationary
-    (:func:`_until_stationary`). Returns (states, forces (2, 3), steps (2,))."""
+    (:func:`_until_stationary`). ``iteration`` (dynamics.tangential_iteration): the fast
+    step's iteration, chosen by the patch size (auto) or forced (gauss_seidel, newton_cg).
+    Returns (states, forces (2, 3), steps (2,))."""
+    if iteration not in TANGENTIAL_ITERATIONS:
+        raise ValueError(f"dynamics.tangential_iteration = {iteration!r}: expected one of "
+                         f"{sorted(TANGENTIAL_ITERATIONS)}")
     states = [make_state(c.grid, system.G, system.nu) for c in system.contacts]
+    for st in states:
+        st.cgpar[CG_MODE] = TANGENTIAL_ITERATIONS[iteration]
 
     def step(s, c, a, b, distance):
         st = states[s]

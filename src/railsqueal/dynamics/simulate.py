@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
+from railsqueal.contact import kalker
 from railsqueal.contact.creep_coefficients import creep_coefficients
 from railsqueal.contact.kalker import make_state
 from railsqueal.dynamics import loop as L
@@ -136,7 +137,9 @@ def prepare(system: CoupledSystem, *, dt: float, duration: float, options: dict,
         fastsim, forces, steps = start_fastsim(system, dt)
         states = [make_state(c.grid, system.G, system.nu) for c in system.contacts]  # unused
     else:
-        states, forces, steps = start_tangential(system, dt, *_solver_settings(options))
+        states, forces, steps = start_tangential(
+            system, dt, *_solver_settings(options),
+            iteration=str(options.get("tangential_iteration", "auto")))
         fastsim = None
     eq = solve_equilibrium(system, forces, axle_load=axle_load,
                            max_correction_fraction=float(
@@ -523,11 +526,20 @@ def datasets(run: Run) -> dict:
             "spin": "spin creepage, held at its quasi-static value (Eq. 31)",
             "slip_fraction": "fraction of the contact elements in slip",
             "contact_loss": "1 while the wheel is separated from the rail",
-            "iterations": "Gauss-Seidel sweeps of the tangential solve (summed over the "
-                          "step's solves with dynamics.dynamic_f_max_hz)"}
+            "iterations": "iterations of the tangential solve: Gauss-Seidel sweeps, or "
+                          "influence products of the Newton-CG iteration on patches of at "
+                          "least kalker.CG_MIN_ELEMENTS elements (summed over the step's "
+                          "solves with dynamics.dynamic_f_max_hz)"}
     for si, c in enumerate(s.contacts):
         for j, name in enumerate(L.REC_NAMES):
             out[f"{c.side}/{name}"] = (a["rec"][:, si, j].copy(), units[name], desc[name])
+        st = run.states[si]
+        out[f"{c.side}/fft_products"] = (np.array(st.fftpar[kalker.FFT_COUNT]), "1",
+                                         "influence products of the tangential solves made by "
+                                         "FFT (the size rule of contact/kalker.py)")
+        out[f"{c.side}/newton_cg_fallbacks"] = (
+            np.array(st.cgpar[kalker.CG_FALLBACKS]), "1",
+            "tangential steps whose Newton-CG iteration fell back to Gauss-Seidel sweeps")
         out[f"{c.side}/contact_frame"] = (c.frame, "1", "rows x1, x2, x3 (trajectory frame)")
         out[f"{c.side}/wheel_contact_s"] = (np.array(c.wheel_s), "m", "wheel profile s")
         out[f"{c.side}/wheel_contact_theta"] = (np.array(c.wheel_theta), "rad",
