@@ -73,7 +73,7 @@ discretisation:                # Section 5.1
 dynamics:                      # time-domain simulation (docs/theory/dynamics.md); defaults in the schema
   contact_model: kalker        # Hertz + Kalker's exact non-steady theory (the paper)
   tangential_tolerance: 1.0e-5
-  tangential_iteration: auto   # Gauss-Seidel sweeps below 500 elements in contact (this grid), Newton-CG above
+  tangential_iteration: auto   # Gauss-Seidel sweeps on this grid; Newton-CG for large patches on tight grids
   grid_margin: 1.5             # grid covers 1.5 x the quasi-static semi-axes (F3 up to 3.4 x)
   checkpoint_interval_s: 0.05
   modal_window_s: 0.05

@@ -123,17 +123,28 @@ def test_onset_of_rolling_reaches_the_steady_solution():
     assert np.abs(new[-1]["q1"] - steady.traction[0]).max() <= 1e-4 * mu * steady.pressure.max()
 
 
-def test_auto_rule_takes_newton_cg_above_the_size_limit():
-    a, b = 4e-3, 3e-3
-    grid = grid_for_ellipse(a, b, a / 8, b / 6, margin=1.15)
-    st = make_state(grid, G, NU)
-    st.cgpar[kk.CG_MIN] = 10
-    nonsteady_step(st, 2e4, a, b, 1e-3, 1e-3, 0.0, 0.3, 0.4 * grid.dx, 1e-6, 5000)
-    assert st.cgpar[kk.CG_LAST_PRODUCTS] > 0
-    st2 = make_state(grid, G, NU)
-    st2.cgpar[kk.CG_MIN] = 10**9
-    nonsteady_step(st2, 2e4, a, b, 1e-3, 1e-3, 0.0, 0.3, 0.4 * grid.dx, 1e-6, 5000)
-    assert st2.cgpar[kk.CG_LAST_PRODUCTS] == 0
+@pytest.mark.parametrize("f, margin, expected", [
+    (1.0, 1.15, False),  # the paper grid: 304 elements, m²/FFT cost 1.6
+    (0.7, 1.15, True),  # 642 elements, ratio 4.2 (Newton–CG faster in every regime measured)
+    (0.7, 2.5, False),  # the same patch on a grid 2.2 × wider each way: FFT cost with the grid
+    (0.25, 1.15, True),  # 4996 elements
+])
+def test_auto_rule_compares_a_dense_product_with_fft_products(f, margin, expected):
+    # kalker._cg_wins: Newton–CG when m ≥ CG_MIN_ELEMENTS and m² > CG_PAIR_RATIO·(FFT cost in
+    # pairs); the ratios quoted from docs/benchmarks.md's grid series
+    a, b = 5.76e-3, 4.33e-3
+    grid = grid_for_ellipse(a, b, 0.25e-3 * f, 1e-3 * f, margin=margin)
+    st = make_state(grid, 82e9, 0.28)
+    kk._set_pressure(st, 52e3, a, b, 0.4)
+    assert kk._cg_wins(st, st.rows[0], st.rows[1]) == expected
+    st.cgpar[kk.CG_MODE] = kk.CG_NEVER
+    assert not kk._cg_wins(st, st.rows[0], st.rows[1])
+    st.cgpar[kk.CG_MODE] = kk.CG_ALWAYS
+    assert kk._cg_wins(st, st.rows[0], st.rows[1])
+    # and the step reports which ran: influence products of Newton–CG, none for the sweeps
+    st.cgpar[kk.CG_MODE] = kk.CG_AUTO
+    nonsteady_step(st, 52e3, a, b, 1e-3, 1e-3, 0.0, 0.4, 0.111e-3, 1e-5, 5000)
+    assert (st.cgpar[kk.CG_LAST_PRODUCTS] > 0) == expected
 
 
 def _stick_cg_iterations(f, fft_pre):

@@ -47,8 +47,9 @@ lost in the dead band of an absolute test (docs/theory/contact_kalker.md, "Fast 
 step", item 6). The original implementation stays
 callable as :func:`nonsteady_step_reference`, the reference of tests/contact/test_kalker_fast.py.
 Its full influence products are made by FFT above a size rule (:mod:`kalker_fft`), and on
-patches of at least CG_MIN_ELEMENTS elements the sweeps give way to an active-set Newton
-iteration with FFT-preconditioned conjugate gradients on the same discrete problem
+patches large against their grid's transform (CG_MIN_ELEMENTS, CG_PAIR_RATIO) the sweeps give
+way to an active-set Newton iteration with FFT-preconditioned conjugate gradients on the same
+discrete problem
 (:mod:`kalker_cg`), whose cost grows like N^1.1–1.2 instead of N^1.6–1.9
 (docs/theory/contact_kalker.md, "FFT influence products", "Newton–CG iteration").
 
@@ -127,10 +128,17 @@ FFT_MODE, FFT_SHIFT, FFT_RATIO, FFT_OFFSET, FFT_COUNT = range(5)
 FFT_AUTO, FFT_NEVER, FFT_ALWAYS = -1.0, 0.0, 1.0
 #: fast path: the transient step is solved by the active-set Newton–CG iteration on FFT
 #: products (railsqueal.contact.kalker_cg) instead of the Gauss–Seidel sweeps when at least
-#: CG_MIN_ELEMENTS elements are in contact: the crossover lies between 304 (the paper grid,
-#: where the sweeps are faster in two of three regimes) and 642 elements (Newton–CG faster in
-#: all; benchmarks/bench_nonsteady.py --grid-series, docs/benchmarks.md)
-CG_MIN_ELEMENTS = 500
+#: CG_MIN_ELEMENTS elements are in contact and one dense product over them costs more than
+#: CG_PAIR_RATIO FFT products on the grid: m² > CG_PAIR_RATIO·(FFT_PAIRS_OFFSET +
+#: FFT_PAIRS_PER_POINT·L1·L2) — a Newton–CG step takes ≈ 3–5 × the products of a Gauss–Seidel
+#: step's sweeps, and an FFT product costs with the whole grid, a sweep with the contact. The
+#: grid series (margin 1.15) has its crossover between 304 elements (ratio 1.6: the sweeps
+#: faster in two of three regimes) and 642 (ratio 4.2: Newton–CG faster in all); the seeded
+#: time loop's 0.125 mm grid with margin 2.5 (ratios 0.9 and 2.0) ran 4.7 ms per step with the
+#: sweeps against 14.5 ms with Newton–CG (benchmarks/bench_nonsteady.py --grid-series,
+#: docs/benchmarks.md)
+CG_MIN_ELEMENTS = 200
+CG_PAIR_RATIO = 3.0
 #: Newton iterations and CG iterations per Newton iteration of that solver
 CG_MAX_NEWTON = 30
 CG_MAX_CG = 400
@@ -141,8 +149,8 @@ CG_PRECOND_FFT, CG_PRECOND_DIAGONAL = 1.0, 0.0
 #: before each Newton step, kept when the energy does not increase; 0: off)
 CG_PREDICT_SLIP = 1.0
 # indices into KalkerState.cgpar
-CG_MODE, CG_MIN, CG_NEWTON, CG_CG, CG_PRECOND, CG_PREDICT, CG_LAST_NEWTON, CG_LAST_CG, \
-    CG_LAST_PRODUCTS, CG_LAST_CHANGE, CG_FALLBACKS = range(11)
+CG_MODE, CG_MIN, CG_RATIO, CG_NEWTON, CG_CG, CG_PRECOND, CG_PREDICT, CG_LAST_NEWTON, \
+    CG_LAST_CG, CG_LAST_PRODUCTS, CG_LAST_CHANGE, CG_FALLBACKS = range(12)
 #: KalkerState.cgpar[CG_MODE]: choose by size (default), always Gauss–Seidel, always Newton–CG
 CG_AUTO, CG_NEVER, CG_ALWAYS = -1.0, 0.0, 1.0
 
@@ -196,9 +204,9 @@ KalkerState = namedtuple(
         # --- Newton–CG solver of the fast path (appended; see _cg_solve) ---
         "cgw",  # (CG_SLOTS, n1, n2) work arrays of railsqueal.contact.kalker_cg
         "Kinv",  # complex (3, L1, L2//2 + 1): the clipped inverse symbol (preconditioner)
-        "cgpar",  # float64[10]: mode, min elements, max Newton, max CG per Newton,
-        #           preconditioner, the last solve's Newton and CG iterations, products and
-        #           last change, fallbacks
+        "cgpar",  # float64[12]: mode, min elements, pair ratio, max Newton, max CG per
+        #           Newton, preconditioner, prediction, the last solve's Newton and CG
+        #           iterations, products and last change, fallbacks
     ],
 )
 
@@ -246,8 +254,8 @@ def make_state(grid: ContactGrid, G: float, nu: float) -> KalkerState:
         fftpar=np.array([FFT_AUTO, np.nan, FFT_PAIRS_PER_POINT, FFT_PAIRS_OFFSET, 0.0]),
         cgw=np.zeros((CG_SLOTS, n1, n2)),
         Kinv=np.zeros((3, L1, L2 // 2 + 1), dtype=np.complex128),
-        cgpar=np.array([CG_AUTO, CG_MIN_ELEMENTS, CG_MAX_NEWTON, CG_MAX_CG, CG_PRECOND_FFT,
-                        CG_PREDICT_SLIP, 0.0, 0.0, 0.0, 0.0, 0.0]),
+        cgpar=np.array([CG_AUTO, CG_MIN_ELEMENTS, CG_PAIR_RATIO, CG_MAX_NEWTON, CG_MAX_CG,
+                        CG_PRECOND_FFT, CG_PREDICT_SLIP, 0.0, 0.0, 0.0, 0.0, 0.0]),
     )
     fill_tangential_kernel(n1, n2, grid.dx, grid.dy, G, nu, 0.0, st.K0)
     _transpose_kernel(st.K0, st.KT0)
@@ -988,7 +996,11 @@ def _cg_wins(st, ilo, ihi):
         return False
     if mode == CG_ALWAYS:
         return ihi > ilo
-    return _count_sources(ilo, ihi, st.jlo, st.jhi) >= st.cgpar[CG_MIN]
+    m = _count_sources(ilo, ihi, st.jlo, st.jhi)
+    if m < st.cgpar[CG_MIN]:
+        return False
+    fft = st.fftpar[FFT_OFFSET] + st.fftpar[FFT_RATIO] * st.fw.shape[0] * st.fw.shape[1]
+    return m * m > st.cgpar[CG_RATIO] * fft
 
 
 @numba.njit(cache=True)

@@ -527,9 +527,9 @@ def datasets(run: Run) -> dict:
             "slip_fraction": "fraction of the contact elements in slip",
             "contact_loss": "1 while the wheel is separated from the rail",
             "iterations": "iterations of the tangential solve: Gauss-Seidel sweeps, or "
-                          "influence products of the Newton-CG iteration on patches of at "
-                          "least kalker.CG_MIN_ELEMENTS elements (summed over the step's "
-                          "solves with dynamics.dynamic_f_max_hz)"}
+                          "influence products of the Newton-CG iteration where it is taken "
+                          "(dynamics.tangential_iteration; summed over the step's solves "
+                          "with dynamics.dynamic_f_max_hz)"}
     for si, c in enumerate(s.contacts):
         for j, name in enumerate(L.REC_NAMES):
             out[f"{c.side}/{name}"] = (a["rec"][:, si, j].copy(), units[name], desc[name])
