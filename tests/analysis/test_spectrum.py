@@ -126,3 +126,17 @@ def test_transient_of_a_stationary_signal_is_zero_and_capped_when_never_settling
     assert sp.detect_transient(t, x) == 0.0
     ramp = t * np.sin(2 * np.pi * 1234.0 * t)  # grows all the time
     assert sp.detect_transient(t, ramp) == pytest.approx(0.5 * (t[-1] - t[0]))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_force_constant_to_round_off_has_no_transient(seed):
+    # an unperturbed run's contact force: −17 869.34 N with last-digit noise (≈ 1e-15 of it)
+    # and a round-off-level "decay" at the start — settled from the start whatever the noise,
+    # where the block RMS test alone picked the transient's end from the noise (0.025 s in one
+    # run, 0.45 s in another of the same physics); a real decay of 1e-6 of the mean still counts
+    rng = np.random.default_rng(seed)
+    t = np.arange(20000) / FS
+    x = -17869.34 * (1.0 + 2e-15 * rng.normal(size=t.size) + 1e-14 * np.exp(-t / 0.05))
+    assert sp.detect_transient(t, x) == 0.0
+    decay = x + 1e-6 * 17869.34 * np.exp(-t / 0.05) * np.sin(2 * np.pi * 800.0 * t)
+    assert sp.detect_transient(t, decay) > 0.05  # (capped at half the record here)

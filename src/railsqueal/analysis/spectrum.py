@@ -37,6 +37,11 @@ TRANSIENT_BLOCKS = 40
 TRANSIENT_TOLERANCE = 0.25
 #: The detected transient never exceeds this fraction of the record.
 MAX_TRANSIENT_FRACTION = 0.5
+#: Oscillations below this fraction of the signal's mean are round-off for the transient
+#: detection: a contact force held at its equilibrium to 1e-15 of itself (an unperturbed run)
+#: is settled from the start, instead of a transient end picked from the noise of its last
+#: digits (seen: 0.025 s in one run, 0.45 s in a rerun with other rounding, the same physics).
+TRANSIENT_NOISE_FLOOR = 1e-9
 
 
 @dataclass(frozen=True)
@@ -109,8 +114,9 @@ def detect_transient(t: np.ndarray, x: np.ndarray, *, n_blocks: int = TRANSIENT_
 
     Rule: the record is cut into ``n_blocks`` equal blocks; the stationary reference is the
     second half of the record (its mean x̄_ref and the median r_ref of the blocks' RMS about
-    x̄_ref).  A block is *settled* when its RMS about x̄_ref lies within ``tolerance`` · r_ref
-    of r_ref and its mean within ``tolerance`` · s of x̄_ref, s = max(r_ref, 1e-3 |x̄_ref|).
+    x̄_ref).  A block is *settled* when its RMS about x̄_ref lies within ``tolerance`` ·
+    max(r_ref, TRANSIENT_NOISE_FLOOR |x̄_ref|) of r_ref and its mean within ``tolerance`` · s
+    of x̄_ref, s = max(r_ref, 1e-3 |x̄_ref|): a signal constant to round-off is settled.
     The transient ends at the start of the first block from which every later block is settled
     — for a decaying start-up, when its envelope has fallen into the stationary band; for a
     growing limit cycle, when the envelope has saturated.  Capped at ``max_fraction`` of the
@@ -130,7 +136,8 @@ def detect_transient(t: np.ndarray, x: np.ndarray, *, n_blocks: int = TRANSIENT_
     means = np.array([x[b].mean() for b in blocks])
     r_ref = float(np.median(rms[n_blocks // 2:]))
     s = max(r_ref, 1e-3 * abs(mean_ref), np.finfo(float).tiny)
-    settled = (np.abs(rms - r_ref) <= tolerance * max(r_ref, np.finfo(float).tiny)) & (
+    floor = max(r_ref, TRANSIENT_NOISE_FLOOR * abs(mean_ref), np.finfo(float).tiny)
+    settled = (np.abs(rms - r_ref) <= tolerance * floor) & (
         np.abs(means - mean_ref) <= tolerance * s)
     unsettled = np.nonzero(~settled)[0]
     first = 0 if unsettled.size == 0 else int(unsettled[-1]) + 1
