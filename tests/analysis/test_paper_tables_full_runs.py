@@ -145,6 +145,10 @@ def test_table6_carries_every_paper_row(full_results):
             assert abs(r["squeal − nearest branch [Hz, signed]"]) <= r["tolerance [Hz]"]
 
 
+#: lateral rigid motion below this is the accumulated round-off of an equilibrium (m)
+ROUND_OFF_MOTION_M = 1e-10
+
+
 def test_equilibrium_drift_grows_at_the_analysis_rigid_eigenvalue(full_results):
     """The unperturbed full runs start at their exact equilibrium, but the wheelset's slow
     rigid-body motion under the constant axlebox forces is unstable in several of them (full
@@ -156,7 +160,8 @@ def test_equilibrium_drift_grows_at_the_analysis_rigid_eigenvalue(full_results):
     artifact: frequency within 0.05 Hz, growth rate within 2 % (measured on 2026-12-22:
     I 2.815 Hz, +7.702 1/s — which the search from the rigid poles had missed before the
     completion covered the rigid-body cluster —, II 2.45 Hz +7.78, VII 1.71 Hz +7.46 against
-    +7.51, VIII 3.75 Hz +6.99, II-norot 2.26 Hz +8.23; the R = 120 m runs stay at 1e-13 m)."""
+    +7.51, VIII 3.75 Hz +6.99, II-norot 2.26 Hz +8.23; the R = 120 m runs stay below 1e-11 m,
+    ROUND_OFF_MOTION_M)."""
     from railsqueal.analysis.pencil import matrix_pencil
 
     checked = []
@@ -165,7 +170,10 @@ def test_equilibrium_drift_grows_at_the_analysis_rigid_eigenvalue(full_results):
         t = io.dataset_array(art.datasets, "time_s")
         y = io.dataset_array(art.datasets, "wheelset/rigid_motion")[:, 1]
         first, last = np.abs(y[t < 0.2]).max(), np.abs(y[t > t[-1] - 0.2]).max()
-        if not (t[-1] >= 0.9 and last > 100.0 * first):
+        # growing by 100× and out of the round-off scale: the R = 120 m runs' lateral rigid
+        # motion wanders at 1e-15 … 6e-12 m (IV: 2.5e-14 → 6.1e-12 m in one run, 2.0e-15 →
+        # 4.3e-14 m in another with other rounding), which no eigenvalue describes
+        if not (t[-1] >= 0.9 and last > 100.0 * first and last > ROUND_OFF_MOTION_M):
             continue
         m = t >= 0.2
         dec = 40
