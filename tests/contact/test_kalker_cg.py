@@ -26,35 +26,24 @@ from .test_kalker_fast import (
     G,
     _assert_same,
     _check_equations,
+    _run,
     _sequence,
     _spin_sequence,
 )
 
 
-def _run_cg(grid, steps, tol=TIGHT, mode=kk.CG_ALWAYS, newton=None, G=G, nu=NU):
-    st = make_state(grid, G, nu)
+def _run_cg(grid, steps, tol=TIGHT, mode=kk.CG_ALWAYS, newton=None):
+    """:func:`_run` of test_kalker_fast.py with the Newton–CG iteration; returns the records
+    and the state (its fallback count)."""
+    st = make_state(grid, G, NU)
     st.cgpar[kk.CG_MODE] = mode
     if newton is not None:
         st.cgpar[kk.CG_NEWTON] = newton
-    out = []
-    for args in steps:
-        prev = (st.q1.copy(), st.q2.copy())
-        code = nonsteady_step(st, *args, tol, 200000)
-        assert code >= 0, code
-        out.append(dict(q1=st.q1.copy(), q2=st.q2.copy(), s1=st.s1.copy(), s2=st.s2.copy(),
-                        status=st.status.copy(), p=st.p.copy(), F=st.out[:3].copy(),
-                        prev=prev, args=args))
-    return out, st
+    return _run(grid, steps, True, tol=tol, st=st), st
 
 
-def _run_ref(grid, steps, tol=TIGHT, G=G, nu=NU):
-    st = make_state(grid, G, nu)
-    out = []
-    for args in steps:
-        assert kk.nonsteady_step_reference(st, *args, tol, 200000) >= 0
-        out.append(dict(q1=st.q1.copy(), q2=st.q2.copy(), status=st.status.copy(),
-                        p=st.p.copy(), F=st.out[:3].copy(), args=args))
-    return out
+def _run_ref(grid, steps):
+    return _run(grid, steps, fast=False)
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3, 4, 5, 6])
@@ -110,7 +99,7 @@ def test_onset_of_rolling_reaches_the_steady_solution():
     # steady solver's solution (the independent reference: a different discrete problem
     # solver, steady_solve); measured 4e-4 after 3.75 contact lengths and 3e-10 in the traction
     # after 19 with the Gauss–Seidel step; tolerance 1e-5 after 8
-    F3, mu, nu = 10e3, 0.3, 0.28
+    F3, mu, nu = 10e3, 0.3, NU
     a, b = 3e-3, 3e-3
     grid = grid_for_ellipse(a, b, a / 8, b / 8, margin=1.1)
     xi1 = 0.3 * 2 * mu * (3 * F3 / (2 * math.pi * a * b)) * (1 - nu) / G
@@ -118,7 +107,7 @@ def test_onset_of_rolling_reaches_the_steady_solution():
                           tol=1e-9)
     n = int(round(8 * 2 * a / grid.dx))
     steps = [(F3, a, b, xi1, 0.0, 0.0, mu, grid.dx)] * n
-    new, st = _run_cg(grid, steps, tol=1e-9, nu=nu)
+    new, st = _run_cg(grid, steps, tol=1e-9)
     assert new[-1]["F"][0] == pytest.approx(steady.F1, rel=1e-5)
     assert np.abs(new[-1]["q1"] - steady.traction[0]).max() <= 1e-4 * mu * steady.pressure.max()
 

@@ -72,8 +72,9 @@ def _sequence(seed: int, n: int):
     return grid, steps
 
 
-def _run(grid, steps, fast, tol=TIGHT, maxit=200000):
-    st = make_state(grid, G, NU)
+def _run(grid, steps, fast, tol=TIGHT, maxit=200000, st=None):
+    """Records of the steps on ``st`` (a fresh state of the grid if None)."""
+    st = make_state(grid, G, NU) if st is None else st
     out = []
     for args in steps:
         prev = (st.q1.copy(), st.q2.copy())

@@ -100,7 +100,12 @@ def test_time_loop_grows_at_the_eigenvalue_of_the_split_system(split_III):
     code, _ = dsim._chunk(run, run.n_steps)
     assert code == L.OK
     stats = run.arrays["res_stats"]
-    assert 1.0 < stats[0] / run.n_steps < 8.0 and stats[1] <= 12
+    # the outer iteration of the residual flexibility: contact solves per step (measured 3.82:
+    # the first solve, the corrections, the confirming one) and the most in one step
+    # (measured 6): it must iterate (≥ 2 per step on average: the residual term moves the
+    # inputs) and stay near the measured cost (≤ 1.6× of it; at most 10 solves in a step)
+    assert 2.0 <= stats[0] / run.n_steps <= 6.0, stats[0] / run.n_steps
+    assert stats[1] <= 10, stats[1]
     x = run.arrays["rec"][:, 0, L.R_F2]
     t = np.arange(x.size) * dt
     y = x[t > 0.02] - x[t > 0.02].mean()

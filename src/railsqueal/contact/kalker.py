@@ -772,6 +772,13 @@ def _count_sources(ilo, ihi, jlo, jhi):
 
 
 @numba.njit(cache=True)
+def _fft_cost_pairs(st):
+    """The cost of one FFT product on the state's transform grid, in dense element pairs
+    (FFT_PAIRS_OFFSET + FFT_PAIRS_PER_POINT·L1·L2)."""
+    return st.fftpar[FFT_OFFSET] + st.fftpar[FFT_RATIO] * st.fw.shape[0] * st.fw.shape[1]
+
+
+@numba.njit(cache=True)
 def _fft_wins(st, pairs):
     """Whether a product of ``pairs`` element pairs is made by FFT (KalkerState.fftpar)."""
     mode = st.fftpar[FFT_MODE]
@@ -779,7 +786,7 @@ def _fft_wins(st, pairs):
         return False
     if mode == FFT_ALWAYS:
         return True
-    return pairs > st.fftpar[FFT_OFFSET] + st.fftpar[FFT_RATIO] * st.fw.shape[0] * st.fw.shape[1]
+    return pairs > _fft_cost_pairs(st)
 
 
 @numba.njit(cache=True)
@@ -999,8 +1006,7 @@ def _cg_wins(st, ilo, ihi):
     m = _count_sources(ilo, ihi, st.jlo, st.jhi)
     if m < st.cgpar[CG_MIN]:
         return False
-    fft = st.fftpar[FFT_OFFSET] + st.fftpar[FFT_RATIO] * st.fw.shape[0] * st.fw.shape[1]
-    return m * m > st.cgpar[CG_RATIO] * fft
+    return m * m > st.cgpar[CG_RATIO] * _fft_cost_pairs(st)
 
 
 @numba.njit(cache=True)
@@ -1009,7 +1015,7 @@ def _cg_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, j
     transposed th): rigid slip, h in the row layout, :func:`kalker_cg.newton_cg`; if it does
     not converge within its budget, the Gauss–Seidel sweeps of :func:`_fast_solve` from where
     it stopped (counted in cgpar[CG_FALLBACKS]). Returns (influence products + sweeps, last
-    change, converged); the transposed work copies tq, tu hold q and u on return."""
+    change, converged)."""
     _rigid_slip(n1, n2, st.fpar[_DX], st.fpar[_DY], xi1, xi2, phi, distance, ilo, ihi,
                 st.jlo, st.jhi, st.w1, st.w2)
     for i in range(ilo, ihi):
@@ -1026,6 +1032,12 @@ def _cg_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, j
                    _stop_floor(fp, tol), int(st.cgpar[CG_NEWTON]), int(st.cgpar[CG_CG]),
                    st.cgpar[CG_PREDICT] != 0.0, st.cgpar[CG_LAST_NEWTON:])
     st.fftpar[FFT_COUNT] += st.cgpar[CG_LAST_PRODUCTS]
+    work = int(st.cgpar[CG_LAST_PRODUCTS])
+    dmax = st.cgpar[CG_LAST_CHANGE]
+    if ok:
+        return work, dmax, True
+    # the sweeps continue on the transposed work copies (each step rebuilds them otherwise)
+    st.cgpar[CG_FALLBACKS] += 1.0
     for i in range(n1):
         for j in range(n2):
             st.tq1[j, i] = st.q1[i, j]
@@ -1034,24 +1046,55 @@ def _cg_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, j
         for j in range(st.jlo[i], st.jhi[i]):
             st.tu1[j, i] = st.u1[i, j]
             st.tu2[j, i] = st.u2[i, j]
-    work = int(st.cgpar[CG_LAST_PRODUCTS])
-    dmax = st.cgpar[CG_LAST_CHANGE]
-    if ok:
-        return work, dmax, True
-    st.cgpar[CG_FALLBACKS] += 1.0
     it, dmax = _fast_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin,
                            jmax)
     return work + it, dmax, it < maxit
 
 
 @numba.njit(cache=True)
-def _cg_step(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, jmax, clipped):
-    """The rest of a fast step once its Newton–CG solve is chosen: :func:`_cg_solve`, then
-    the validity flags, totals and return code as the Gauss–Seidel path."""
-    it, dmax, ok = _cg_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin,
-                             jmax)
+def _prepare_step(st, F3, a, b, mu, distance):
+    """Pressure, bound and contact of this step, the shifted kernel and h = K_Δ q' (previous
+    traction, previous contact) at the current contact. Returns (clipped, ilo, ihi, jmin,
+    jmax)."""
+    n1, n2 = st.p.shape
+    clipped = _set_pressure(st, F3, a, b, mu)
+    _shifted_kernel(st, n1, n2, distance)
+    ilo = st.rows[0]
+    ihi = st.rows[1]
+    jmin, jmax = _col_ranges(ilo, ihi, st.jlo, st.jhi, st.cilo, st.cihi)
+    _shifted_product(st, jmin, jmax)
+    return clipped, ilo, ihi, jmin, jmax
+
+
+@numba.njit(cache=True)
+def _solve_step(st, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, jmax, clipped,
+                reuse):
+    """The fast step from the start traction in st.q1/q2: Newton–CG where :func:`_cg_wins`,
+    else the Gauss–Seidel sweeps on the transposed copies (u = A q reused when ``reuse``, else
+    a full product); then u-valid flag, totals and return code."""
+    n1, n2 = st.p.shape
+    if _cg_wins(st, ilo, ihi):
+        it, dmax, ok = _cg_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi,
+                                 jmin, jmax)
+        st.rows[5] = 0
+    else:
+        for i in range(n1):
+            for j in range(n2):
+                st.tq1[j, i] = st.q1[i, j]
+                st.tq2[j, i] = st.q2[i, j]
+        if reuse:
+            for i in range(ilo, ihi):
+                for j in range(st.jlo[i], st.jhi[i]):
+                    st.tu1[j, i] = st.u1[i, j]
+                    st.tu2[j, i] = st.u2[i, j]
+            st.rows[5] += 1
+        else:
+            _full_product(st, ilo, ihi, jmin, jmax)
+            st.rows[5] = 0
+        it, dmax = _fast_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi,
+                               jmin, jmax)
+        ok = it < maxit
     st.rows[4] = 1  # u = A q on the current contact
-    st.rows[5] = 0
     _totals(st, 1.0 / distance)
     return _finish(st, it, dmax, clipped, ok)
 
@@ -1072,37 +1115,11 @@ def nonsteady_step(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
     where the step's traction increment is small (FAST_TOL_INC); see
     docs/theory/contact_kalker.md ("Fast non-steady step").
     """
-    n1, n2 = st.p.shape
     _save_previous(st)
-    clipped = _set_pressure(st, F3, a, b, mu)
-    _shifted_kernel(st, n1, n2, distance)
-    ilo = st.rows[0]
-    ihi = st.rows[1]
-    jmin, jmax = _col_ranges(ilo, ihi, st.jlo, st.jhi, st.cilo, st.cihi)
-    # h = K_Δ q' (previous traction, previous contact) at the current contact
-    _shifted_product(st, jmin, jmax)
+    clipped, ilo, ihi, jmin, jmax = _prepare_step(st, F3, a, b, mu, distance)
     reuse = _warm_start(st, tol)
-    if _cg_wins(st, ilo, ihi):
-        return _cg_step(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, jmax,
-                        clipped)
-    for i in range(n1):
-        for j in range(n2):
-            st.tq1[j, i] = st.q1[i, j]
-            st.tq2[j, i] = st.q2[i, j]
-    if reuse:
-        for i in range(ilo, ihi):
-            for j in range(st.jlo[i], st.jhi[i]):
-                st.tu1[j, i] = st.u1[i, j]
-                st.tu2[j, i] = st.u2[i, j]
-        st.rows[5] += 1
-    else:
-        _full_product(st, ilo, ihi, jmin, jmax)
-        st.rows[5] = 0
-    it, dmax = _fast_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin,
-                           jmax)
-    st.rows[4] = 1  # u = A q on the current contact
-    _totals(st, 1.0 / distance)
-    return _finish(st, it, dmax, clipped, it < maxit)
+    return _solve_step(st, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, jmax, clipped,
+                       reuse)
 
 
 @numba.njit(cache=True)
@@ -1115,12 +1132,7 @@ def nonsteady_resolve(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
     solve's, clipped to the new traction bound and zero outside the new contact, and
     u = A q is recomputed. Outputs and return codes as :func:`nonsteady_step`."""
     n1, n2 = st.p.shape
-    clipped = _set_pressure(st, F3, a, b, mu)
-    _shifted_kernel(st, n1, n2, distance)
-    ilo = st.rows[0]
-    ihi = st.rows[1]
-    jmin, jmax = _col_ranges(ilo, ihi, st.jlo, st.jhi, st.cilo, st.cihi)
-    _shifted_product(st, jmin, jmax)
+    clipped, ilo, ihi, jmin, jmax = _prepare_step(st, F3, a, b, mu, distance)
     for i in range(n1):
         for j in range(n2):
             if ilo <= i < ihi and st.jlo[i] <= j < st.jhi[i]:
@@ -1131,25 +1143,13 @@ def nonsteady_resolve(st, F3, a, b, xi1, xi2, phi, mu, distance, tol, maxit):
                 if tn > gg * (1.0 + 1e-12):
                     t1 *= gg / tn
                     t2 *= gg / tn
-                st.tq1[j, i] = t1
-                st.tq2[j, i] = t2
+                st.q1[i, j] = t1
+                st.q2[i, j] = t2
             else:
-                st.tq1[j, i] = 0.0
-                st.tq2[j, i] = 0.0
-    for i in range(n1):
-        for j in range(n2):
-            st.q1[i, j] = st.tq1[j, i]
-            st.q2[i, j] = st.tq2[j, i]
-    if _cg_wins(st, ilo, ihi):
-        return _cg_step(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, jmax,
-                        clipped)
-    _full_product(st, ilo, ihi, jmin, jmax)
-    st.rows[5] = 0
-    it, dmax = _fast_solve(st, n1, n2, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin,
-                           jmax)
-    st.rows[4] = 1
-    _totals(st, 1.0 / distance)
-    return _finish(st, it, dmax, clipped, it < maxit)
+                st.q1[i, j] = 0.0
+                st.q2[i, j] = 0.0
+    return _solve_step(st, xi1, xi2, phi, distance, tol, maxit, ilo, ihi, jmin, jmax, clipped,
+                       False)
 
 
 @numba.njit(cache=True)

@@ -64,10 +64,10 @@ _MAX_HALVINGS = 6
 
 @numba.njit(cache=True)
 def _check(a11, a22, ilo, ihi, jlo, jhi, w1, w2, h1, h2, u1, u2, q1, q2, g, qp1, qp2, s1, s2,
-           status, write):
+           status):
     """Every element's exact best response with the others fixed (one Jacobi pass, no
-    product): returns (max-norm of its change, max|q|, max|q − q'|, max g). With ``write``,
-    the slip and the adhesion/slip status of the best responses go to s and status."""
+    product): returns (max-norm of its change, max|q|, max|q − q'|, max g); the slip and the
+    adhesion/slip status of the best responses go to s and status."""
     dmax = 0.0
     qmax = 0.0
     inc = 0.0
@@ -81,10 +81,9 @@ def _check(a11, a22, ilo, ihi, jlo, jhi, w1, w2, h1, h2, u1, u2, q1, q2, g, qp1,
             qmax = max(qmax, abs(q1[i, j]), abs(q2[i, j]))
             inc = max(inc, abs(q1[i, j] - qp1[i, j]), abs(q2[i, j] - qp2[i, j]))
             gmax = max(gmax, g[i, j])
-            if write:
-                s1[i, j] = sa
-                s2[i, j] = sb
-                status[i, j] = SLIP if slip else ADHESION
+            s1[i, j] = sa
+            s2[i, j] = sb
+            status[i, j] = SLIP if slip else ADHESION
     return dmax, qmax, inc, gmax
 
 
@@ -204,67 +203,82 @@ def _expand(a11, a22, ilo, ihi, jlo, jhi, cw, src1, src2, scaled):
 
 
 @numba.njit(cache=True)
-def _hprod(Kf, a11, a22, ilo, ihi, jlo, jhi, fw, f1, f2, cw):
-    """H·p (P slots) into the H slots: expand T p, one influence product, reduce."""
-    _expand(a11, a22, ilo, ihi, jlo, jhi, cw, _P1, _P2, False)
-    fft_product(Kf, cw[_T1], cw[_T2], ilo, ihi, jlo, jhi, ilo, ihi, jlo, jhi, fw, f1, f2,
-                cw[_A1], cw[_A2])
-    pHp = 0.0
+def _reduce(a11, a22, ilo, ihi, jlo, jhi, cw, dst1, dst2, scaled):
+    """Slots (dst1, dst2) = Tᵀ·y for the full vector y in the A slots: y on stick elements,
+    t·y in the first slot on slip elements (times :func:`_slip_scale` if ``scaled``), 0
+    elsewhere — the transpose of :func:`_expand`."""
     for i in range(ilo, ihi):
         for j in range(jlo[i], jhi[i]):
             typ = cw[_TYP, i, j]
             if typ == _STICK:
-                cw[_H1, i, j] = cw[_A1, i, j]
-                cw[_H2, i, j] = cw[_A2, i, j]
+                cw[dst1, i, j] = cw[_A1, i, j]
+                cw[dst2, i, j] = cw[_A2, i, j]
             elif typ == _SLIPT:
-                cw[_H1, i, j] = (-cw[_N2, i, j] * cw[_A1, i, j] + cw[_N1, i, j] * cw[_A2, i, j]
-                                 + cw[_LAM, i, j] * cw[_P1, i, j])
-                cw[_H2, i, j] = 0.0
+                v = -cw[_N2, i, j] * cw[_A1, i, j] + cw[_N1, i, j] * cw[_A2, i, j]
+                if scaled:
+                    v *= _slip_scale(a11, a22, cw, i, j)
+                cw[dst1, i, j] = v
+                cw[dst2, i, j] = 0.0
             else:
-                cw[_H1, i, j] = 0.0
-                cw[_H2, i, j] = 0.0
-            pHp += cw[_P1, i, j] * cw[_H1, i, j] + cw[_P2, i, j] * cw[_H2, i, j]
-    return pHp
+                cw[dst1, i, j] = 0.0
+                cw[dst2, i, j] = 0.0
+
+
+@numba.njit(cache=True)
+def _dot(ilo, ihi, jlo, jhi, cw, a1, a2, b1, b2):
+    """Σ a·b over the contact for the slot pairs (a1, a2), (b1, b2)."""
+    d = 0.0
+    for i in range(ilo, ihi):
+        for j in range(jlo[i], jhi[i]):
+            d += cw[a1, i, j] * cw[b1, i, j] + cw[a2, i, j] * cw[b2, i, j]
+    return d
+
+
+@numba.njit(cache=True)
+def _hprod(Kf, a11, a22, ilo, ihi, jlo, jhi, fw, f1, f2, cw):
+    """H·p (P slots) into the H slots: expand T p, one influence product, reduce, plus the
+    slip elements' curvature λ/|q|; returns p·Hp."""
+    _expand(a11, a22, ilo, ihi, jlo, jhi, cw, _P1, _P2, False)
+    fft_product(Kf, cw[_T1], cw[_T2], ilo, ihi, jlo, jhi, ilo, ihi, jlo, jhi, fw, f1, f2,
+                cw[_A1], cw[_A2])
+    _reduce(a11, a22, ilo, ihi, jlo, jhi, cw, _H1, _H2, False)
+    for i in range(ilo, ihi):
+        for j in range(jlo[i], jhi[i]):
+            if cw[_TYP, i, j] == _SLIPT:
+                cw[_H1, i, j] += cw[_LAM, i, j] * cw[_P1, i, j]
+    return _dot(ilo, ihi, jlo, jhi, cw, _P1, _P2, _H1, _H2)
 
 
 @numba.njit(cache=True)
 def _precondition(Kinv, fft_pre, a11, a22, ilo, ihi, jlo, jhi, fw, f1, f2, cw):
     """z = M⁻¹ r (R → Z slots); returns r·z.
 
-    ``fft_pre``: M⁻¹ = Tᵀ C⁻¹ T, C the kernel's circulant on the transform grid (its clipped
-    inverse symbol ``Kinv``, kalker_fft.inverse_symbol), one FFT product, scaled on both
-    sides (symmetric) for slip elements by √(tᵀDt/(tᵀDt + λ/|q|)) (D = diag(a11, a22)), the
-    share of the influence in their diagonal. Else the diagonal of H."""
+    ``fft_pre``: M⁻¹ = Σ Tᵀ C⁻¹ T Σ, C the kernel's circulant on the transform grid (its
+    clipped inverse symbol ``Kinv``, kalker_fft.inverse_symbol), one FFT product; Σ scales the
+    slip elements by √(tᵀDt/(tᵀDt + λ/|q|)) (D = diag(a11, a22)), the share of the influence
+    in their diagonal, on both sides (symmetric). Else the diagonal of H."""
     if fft_pre:
         _expand(a11, a22, ilo, ihi, jlo, jhi, cw, _R1, _R2, True)
         fft_product(Kinv, cw[_T1], cw[_T2], ilo, ihi, jlo, jhi, ilo, ihi, jlo, jhi, fw, f1, f2,
                     cw[_A1], cw[_A2])
-    rz = 0.0
-    for i in range(ilo, ihi):
-        for j in range(jlo[i], jhi[i]):
-            typ = cw[_TYP, i, j]
-            if typ == _STICK:
-                if fft_pre:
-                    cw[_Z1, i, j] = cw[_A1, i, j]
-                    cw[_Z2, i, j] = cw[_A2, i, j]
-                else:
+        _reduce(a11, a22, ilo, ihi, jlo, jhi, cw, _Z1, _Z2, True)
+    else:
+        for i in range(ilo, ihi):
+            for j in range(jlo[i], jhi[i]):
+                typ = cw[_TYP, i, j]
+                if typ == _STICK:
                     cw[_Z1, i, j] = cw[_R1, i, j] / a11
                     cw[_Z2, i, j] = cw[_R2, i, j] / a22
-            elif typ == _SLIPT:
-                e1 = cw[_N1, i, j]
-                e2 = cw[_N2, i, j]
-                if fft_pre:
-                    cw[_Z1, i, j] = ((-e2 * cw[_A1, i, j] + e1 * cw[_A2, i, j])
-                                     * _slip_scale(a11, a22, cw, i, j))
-                else:
+                elif typ == _SLIPT:
+                    e1 = cw[_N1, i, j]
+                    e2 = cw[_N2, i, j]
                     d = a11 * e2 * e2 + a22 * e1 * e1 + cw[_LAM, i, j]
                     cw[_Z1, i, j] = cw[_R1, i, j] / d
-                cw[_Z2, i, j] = 0.0
-            else:
-                cw[_Z1, i, j] = 0.0
-                cw[_Z2, i, j] = 0.0
-            rz += cw[_R1, i, j] * cw[_Z1, i, j] + cw[_R2, i, j] * cw[_Z2, i, j]
-    return rz
+                    cw[_Z2, i, j] = 0.0
+                else:
+                    cw[_Z1, i, j] = 0.0
+                    cw[_Z2, i, j] = 0.0
+    return _dot(ilo, ihi, jlo, jhi, cw, _R1, _R2, _Z1, _Z2)
 
 
 @numba.njit(cache=True)
@@ -351,7 +365,8 @@ def newton_cg(Kf, Kinv, fft_pre, a11, a22, ilo, ihi, jlo, jhi, fw, f1, f2, w1, w
     """The transient step's traction by the active-set Newton–CG iteration (module docstring).
 
     On entry q (row layout, zero outside the contact) is the start, within the bounds; on exit
-    q is the solution, u = A q on the contact, s and status those of the best responses at q.
+    q is the solution, u = A q on the contact, s and status those of the best responses at q
+    (when converged).
     The stopping bound is the fast Gauss–Seidel path's: ref = min(tol·Q, max(tol_inc·Δ,
     floor·Q)), Q = max(max|q|, 1e-6 max g), Δ = max|q − q'| (q' = ``qp``, the previous
     step's traction). ``stats`` receives (Newton iterations, CG iterations, influence products,
@@ -363,8 +378,11 @@ def newton_cg(Kf, Kinv, fft_pre, a11, a22, ilo, ihi, jlo, jhi, fw, f1, f2, w1, w
     converged = False
     dmax = 0.0
     while True:
+        # the best responses' slip and status are written at every check: when the loop
+        # stops converged they are those at the final q (otherwise the caller falls back to
+        # the sweeps, which write their own)
         dmax, qmax, inc, gmax = _check(a11, a22, ilo, ihi, jlo, jhi, w1, w2, h1, h2, u1, u2,
-                                       q1, q2, g, qp1, qp2, s1, s2, status, False)
+                                       q1, q2, g, qp1, qp2, s1, s2, status)
         qref = max(qmax, 1e-6 * gmax)
         ref = min(tol * qref, max(tol_inc * inc, floor * qref))
         if dmax <= ref:
@@ -420,8 +438,6 @@ def newton_cg(Kf, Kinv, fft_pre, a11, a22, ilo, ihi, jlo, jhi, fw, f1, f2, w1, w
                     u1[i, j] = cw[_UB1, i, j]
                     u2[i, j] = cw[_UB2, i, j]
             break
-    _check(a11, a22, ilo, ihi, jlo, jhi, w1, w2, h1, h2, u1, u2, q1, q2, g, qp1, qp2, s1, s2,
-           status, True)
     stats[0] = it
     stats[1] = ncg
     stats[2] = nprod
